@@ -1,0 +1,117 @@
+#include "neighbor_list.hpp"
+
+#include <algorithm>
+
+namespace silodem {
+
+namespace {
+
+/// Half stencil: every unordered pair of neighbouring cells is visited from exactly one side.
+constexpr std::array<std::array<int, 2>, 4> kStencil{{{1, 0}, {1, 1}, {1, -1}, {0, 1}}};
+
+/// Visits every listed partner of each row of block b, in the list's fixed order.
+template <class Visit>
+void for_each_candidate(const CellGrid& g, const CellSort& cells, const ParticleStore& s,
+                        double skin, int b, Visit&& visit) {
+  const int bx = b / g.nby, by = b % g.nby;
+  const int cx0 = bx * g.block_w, cx1 = std::min(g.ncx, cx0 + g.block_w);
+  const int cy0 = by * g.block_h, cy1 = std::min(g.ncy, cy0 + g.block_h);
+  auto within = [&](Index i, Index j) {
+    if (s.frozen[i] && s.frozen[j]) return false;
+    const double dx = s.x[i] - s.x[j], dy = s.y[i] - s.y[j];
+    const double cut = s.radius[i] + s.radius[j] + skin;
+    return dx * dx + dy * dy <= cut * cut;
+  };
+  for (int cy = cy0; cy < cy1; ++cy) {
+    for (int cx = cx0; cx < cx1; ++cx) {
+      const int k = g.cell_key(cx, cy);
+      for (Index p = cells.cell_begin[k]; p < cells.cell_begin[k + 1]; ++p) {
+        const Index i = cells.order[p];
+        // Same cell, later positions.
+        for (Index q = p + 1; q < cells.cell_begin[k + 1]; ++q)
+          if (within(i, cells.order[q])) visit(p, i, cells.order[q]);
+        // Neighbour cells.
+        for (const auto& off : kStencil) {
+          const int nx = cx + off[0], ny = cy + off[1];
+          if (nx < 0 || nx >= g.ncx || ny < 0 || ny >= g.ncy) continue;
+          const int kn = g.cell_key(nx, ny);
+          for (Index q = cells.cell_begin[kn]; q < cells.cell_begin[kn + 1]; ++q)
+            if (within(i, cells.order[q])) visit(p, i, cells.order[q]);
+        }
+      }
+    }
+  }
+}
+
+/// Old history of (oi, oj) seen from oi, found in either row.
+std::array<double, 2> lookup(const NeighborList& old, std::span<const Index> old_row, Index oi,
+                             Index oj) {
+  const auto n = static_cast<Index>(old_row.size());
+  if (oi < 0 || oj < 0 || oi >= n || oj >= n) return {0.0, 0.0};
+  if (const Index r = old_row[oi]; r >= 0)
+    for (Index k = old.row_begin[r]; k < old.row_begin[r + 1]; ++k)
+      if (old.partner[k] == oj) return {old.hist_x[k], old.hist_y[k]};
+  if (const Index r = old_row[oj]; r >= 0)
+    for (Index k = old.row_begin[r]; k < old.row_begin[r + 1]; ++k)
+      if (old.partner[k] == oi) return {-old.hist_x[k], -old.hist_y[k]};
+  return {0.0, 0.0};
+}
+
+}  // namespace
+
+std::vector<Index> NeighborList::row_of_particle(std::size_t n) const {
+  std::vector<Index> rows(n, -1);
+  for (std::size_t p = 0; p < owner.size(); ++p) rows[owner[p]] = static_cast<Index>(p);
+  return rows;
+}
+
+std::array<double, 2> NeighborList::history(Index i, Index j) const {
+  const auto rows = row_of_particle(owner.size());
+  return lookup(*this, rows, i, j);
+}
+
+void NeighborList::build(const CellGrid& grid, const CellSort& cells, const ParticleStore& store,
+                         double skin, const NeighborList& old, std::span<const Index> old_index) {
+  const std::size_t n = store.size();
+  const int nblocks = grid.num_blocks();
+  owner.assign(cells.order.begin(), cells.order.end());
+  block_row_begin.resize(static_cast<std::size_t>(nblocks) + 1);
+  for (int b = 0; b <= nblocks; ++b) block_row_begin[b] = cells.cell_begin[grid.first_key(b)];
+  for (auto& c : colour_blocks) c.clear();
+  for (int b = 0; b < nblocks; ++b)
+    if (block_row_begin[b + 1] > block_row_begin[b]) colour_blocks[grid.colour_of(b)].push_back(b);
+
+  // Count.
+  std::vector<Index> count(n, 0);
+#pragma omp parallel for schedule(dynamic, 1)
+  for (int b = 0; b < nblocks; ++b)
+    for_each_candidate(grid, cells, store, skin, b, [&](Index p, Index, Index) { ++count[p]; });
+  // Scan.
+  row_begin.resize(n + 1);
+  row_begin[0] = 0;
+  for (std::size_t p = 0; p < n; ++p) row_begin[p + 1] = row_begin[p] + count[p];
+  const std::size_t pairs = static_cast<std::size_t>(row_begin[n]);
+  partner.resize(pairs);
+  hist_x.resize(pairs);
+  hist_y.resize(pairs);
+  // Place, carrying history by pair identity.
+  const std::vector<Index> old_row = old.row_of_particle(old.owner.size());
+#pragma omp parallel for schedule(dynamic, 1)
+  for (int b = 0; b < nblocks; ++b) {
+    Index last = -1, k = 0;
+    for_each_candidate(grid, cells, store, skin, b, [&](Index p, Index i, Index j) {
+      if (p != last) {
+        last = p;
+        k = row_begin[p];
+      }
+      partner[k] = j;
+      const auto h = old_index.empty() ? std::array<double, 2>{0.0, 0.0}
+                                       : lookup(old, old_row, old_index[i], old_index[j]);
+      hist_x[k] = h[0];
+      hist_y[k] = h[1];
+      ++k;
+    });
+  }
+}
+
+}  // namespace silodem

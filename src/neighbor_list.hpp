@@ -1,0 +1,41 @@
+#pragma once
+#include <array>
+#include <span>
+#include <vector>
+
+#include "cell_grid.hpp"
+#include "cell_sort.hpp"
+#include "particle_store.hpp"
+
+namespace silodem {
+
+/// Half Verlet list with per-pair tangential history, stored row by row in cell-key order.
+///
+/// A pair (i, j) is listed once, in the row of the particle whose cell comes first in the
+/// half stencil {same cell (later position), E, NE, SE, N}; rows of one block are contiguous.
+/// The history (hist_x, hist_y) of a row-i entry is s seen from i (n points from j to i).
+class NeighborList {
+ public:
+  std::vector<Index> owner;      // storage index of the particle of each row
+  std::vector<Index> row_begin;  // entries of row p are [row_begin[p], row_begin[p + 1])
+  std::vector<Index> partner;    // storage index of j
+  std::vector<double> hist_x, hist_y;
+  std::vector<Index> block_row_begin;                          // rows of block b
+  std::array<std::vector<int>, CellGrid::kNumColours> colour_blocks;  // non-empty blocks
+
+  std::size_t num_rows() const { return owner.size(); }
+  std::size_t num_pairs() const { return partner.size(); }
+
+  /// Builds from a cell sort of the current positions. Pairs with r <= R_i + R_j + skin are
+  /// listed (frozen-frozen pairs never). History is carried over from `old` for pairs present
+  /// in both, where old_index[i] is the storage index that particle i had when `old` was built.
+  void build(const CellGrid& grid, const CellSort& cells, const ParticleStore& store, double skin,
+             const NeighborList& old, std::span<const Index> old_index);
+
+  /// History of the pair (i, j) as seen from i, or {0, 0} when the pair is not listed.
+  std::array<double, 2> history(Index i, Index j) const;
+  /// Row of each storage index (-1 if none).
+  std::vector<Index> row_of_particle(std::size_t n) const;
+};
+
+}  // namespace silodem

@@ -1,0 +1,67 @@
+#include "recirculation.hpp"
+
+#include <algorithm>
+
+namespace silodem {
+
+namespace {
+
+/// Highest top of the grains whose x range overlaps the column of a grain of radius R at x.
+double local_surface(const ParticleStore& s, double x, double R, double floor_top,
+                     double taken_below, Index self) {
+  double top = floor_top;
+  for (std::size_t k = 0; k < s.size(); ++k) {
+    if (static_cast<Index>(k) == self || s.frozen[k] || s.y[k] < taken_below) continue;
+    if (std::abs(s.x[k] - x) < R + s.radius[k]) top = std::max(top, s.y[k] + s.radius[k]);
+  }
+  return top;
+}
+
+bool overlaps_any(const ParticleStore& s, double x, double y, double R, Index self) {
+  for (std::size_t k = 0; k < s.size(); ++k) {
+    if (static_cast<Index>(k) == self) continue;
+    const double dx = s.x[k] - x, dy = s.y[k] - y, c = R + s.radius[k];
+    if (dx * dx + dy * dy < c * c) return true;
+  }
+  return false;
+}
+
+/// Zeroes every list entry that involves particle i (its old contacts are gone).
+void clear_pair_history(NeighborList& list, Index i) {
+  for (std::size_t row = 0; row < list.num_rows(); ++row) {
+    const bool own = list.owner[row] == i;
+    for (Index k = list.row_begin[row]; k < list.row_begin[row + 1]; ++k)
+      if (own || list.partner[k] == i) list.hist_x[k] = list.hist_y[k] = 0.0;
+  }
+}
+
+}  // namespace
+
+std::vector<ParticleId> Recirculator::apply(ParticleStore& s, NeighborList& list,
+                                            const SceneGeometry& scene,
+                                            const RecirculationParams& p) const {
+  std::vector<ParticleId> placed;
+  if (!p.enabled) return placed;
+  const double taken_below = scene.floor_y - p.depth;
+  std::vector<std::pair<ParticleId, Index>> due;
+  for (std::size_t i = 0; i < s.size(); ++i)
+    if (!s.frozen[i] && s.y[i] < taken_below) due.emplace_back(s.id[i], static_cast<Index>(i));
+  std::sort(due.begin(), due.end());
+  for (const auto& [id, i] : due) {
+    const double R = s.radius[i];
+    const double x = std::clamp(s.x[i], R, scene.width - R);
+    double y = local_surface(s, x, R, scene.floor_surface(), taken_below, i) + p.lift + R;
+    while (overlaps_any(s, x, y, R, i)) y += R;
+    s.x[i] = x;
+    s.y[i] = y;
+    s.vx[i] = s.vy[i] = s.omega[i] = 0.0;
+    s.fx[i] = s.fy[i] = s.torque[i] = 0.0;
+    s.wall_sx[i] = s.wall_sy[i] = s.floor_sx[i] = s.floor_sy[i] = 0.0;
+    s.exited[i] = 0;
+    clear_pair_history(list, i);
+    placed.push_back(id);
+  }
+  return placed;
+}
+
+}  // namespace silodem

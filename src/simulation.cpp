@@ -1,0 +1,152 @@
+#include "simulation.hpp"
+
+#include <algorithm>
+#include <numeric>
+#include <stdexcept>
+
+#include <fmt/format.h>
+
+#include "integrator.hpp"
+#include "pair_forces.hpp"
+
+namespace silodem {
+
+namespace {
+
+double max_radius(const ParticleStore& s) {
+  double r = 0.0;
+  for (double v : s.radius) r = std::max(r, v);
+  return r;
+}
+
+}  // namespace
+
+Simulation::Simulation(const SimParams& params, ParticleStore store)
+    : params_(params), store_(std::move(store)) {
+  const Domain& d = params_.domain;
+  // Cells hold every pair within the listing cutoff 2 R_max + skin of neighbouring cells.
+  const double cutoff = 2.0 * std::max(max_radius(store_), 0.5) + params_.neighbor.skin;
+  grid_ = CellGrid::make(d.x_lo, d.x_hi, d.y_lo, d.y_hi, cutoff, params_.neighbor.block_w,
+                         params_.neighbor.block_h);
+}
+
+void Simulation::rebuild() {
+  cells_.build(grid_, store_.x, store_.y);
+  if (cells_.has_nonfinite) {
+    for (std::size_t i = 0; i < store_.size(); ++i)
+      if (!std::isfinite(store_.x[i]) || !std::isfinite(store_.y[i]))
+        throw std::runtime_error(fmt::format(
+            "simulation became unstable at step {}: particle id {} has position ({}, {}); "
+            "reduce time_step or check the contact parameters",
+            step_, store_.id[i], store_.x[i], store_.y[i]));
+  }
+  std::swap(list_, old_list_);
+  std::vector<Index> old_index(store_.size());
+  if (params_.neighbor.resort != ResortPolicy::kNever) {
+    // Re-sort: storage order becomes cell order, the identity for the list build.
+    store_.reorder(cells_.order);
+    old_index = cells_.order;
+    std::iota(cells_.order.begin(), cells_.order.end(), Index{0});
+  } else {
+    std::iota(old_index.begin(), old_index.end(), Index{0});
+  }
+  list_.build(grid_, cells_, store_, params_.neighbor.skin, old_list_, old_index);
+  store_.x_build = store_.x;
+  store_.y_build = store_.y;
+  ++rebuilds_;
+}
+
+void Simulation::setup() {
+  rebuild();
+  std::fill(store_.fx.begin(), store_.fx.end(), 0.0);
+  std::fill(store_.fy.begin(), store_.fy.end(), 0.0);
+  std::fill(store_.torque.begin(), store_.torque.end(), 0.0);
+#pragma omp parallel
+  accumulate_pair_forces(store_, list_, params_.contact, false);
+  external_forces_and_kick(store_, params_.scene, params_.contact, false, false);
+}
+
+void Simulation::restore(Step step, const std::vector<std::array<ParticleId, 2>>& pairs,
+                         const std::vector<std::array<double, 2>>& history) {
+  step_ = step;
+  // The list is a function of the build positions and the storage order: rebuild it there.
+  const std::vector<double> x_now = store_.x, y_now = store_.y;
+  store_.x = store_.x_build;
+  store_.y = store_.y_build;
+  const ResortPolicy policy = params_.neighbor.resort;
+  params_.neighbor.resort = ResortPolicy::kNever;
+  list_ = NeighborList{};
+  rebuild();
+  params_.neighbor.resort = policy;
+  store_.x = x_now;
+  store_.y = y_now;
+  // History by pair identity.
+  const std::vector<Index> idx = store_.index_of_id();
+  const std::vector<Index> row = list_.row_of_particle(store_.size());
+  for (std::size_t q = 0; q < pairs.size(); ++q) {
+    const auto [a, b] = pairs[q];
+    const Index i = (a >= 0 && a < static_cast<ParticleId>(idx.size())) ? idx[a] : -1;
+    const Index j = (b >= 0 && b < static_cast<ParticleId>(idx.size())) ? idx[b] : -1;
+    bool found = false;
+    if (i >= 0 && j >= 0)
+      for (Index k = list_.row_begin[row[i]]; k < list_.row_begin[row[i] + 1]; ++k)
+        if (list_.partner[k] == j) {
+          list_.hist_x[k] = history[q][0];
+          list_.hist_y[k] = history[q][1];
+          found = true;
+        }
+    if (!found)
+      throw std::runtime_error(fmt::format(
+          "checkpoint is inconsistent: contact history for pair ({}, {}) has no listed pair", a,
+          b));
+  }
+}
+
+void Simulation::step() {
+  const HookeParams& p = params_.contact;
+  const DriftReport drift = kick_drift(store_, p.dt, params_.scene.floor_y);
+  const double half_skin = 0.5 * params_.neighbor.skin;
+  if (params_.neighbor.resort == ResortPolicy::kEveryStep || drift.max_disp_sq > half_skin * half_skin)
+    rebuild();
+#pragma omp parallel
+  accumulate_pair_forces(store_, list_, p, true);
+  external_forces_and_kick(store_, params_.scene, p, true, true);
+  ++step_;
+  detect_exits_and_recirculate(drift.below_floor);
+}
+
+void Simulation::detect_exits_and_recirculate(long below_floor) {
+  exits_.clear();
+  if (below_floor == 0) return;
+  const SceneGeometry& sc = params_.scene;
+  for (std::size_t i = 0; i < store_.size(); ++i) {
+    if (store_.frozen[i] || store_.exited[i] || !(store_.y[i] < sc.floor_y)) continue;
+    const int k = sc.orifice_at(store_.x[i]);
+    if (k < 0) continue;
+    store_.exited[i] = 1;
+    exits_.push_back({store_.id[i], k, store_.x[i]});
+  }
+  std::sort(exits_.begin(), exits_.end(),
+            [](const ExitEvent& a, const ExitEvent& b) { return a.id < b.id; });
+  recirculator_.apply(store_, list_, sc, params_.recirculation);
+}
+
+double Simulation::kinetic_energy_per_grain() const {
+  double ke = 0.0;
+  std::size_t n = 0;
+  for (std::size_t i = 0; i < store_.size(); ++i) {
+    if (store_.frozen[i]) continue;
+    ke += 0.5 * store_.mass[i] * (store_.vx[i] * store_.vx[i] + store_.vy[i] * store_.vy[i]);
+    ++n;
+  }
+  return n ? ke / static_cast<double>(n) : 0.0;
+}
+
+void Simulation::remove_particles(const std::vector<std::uint8_t>& drop) {
+  store_.remove_if(drop);
+  list_ = NeighborList{};
+  old_list_ = NeighborList{};
+  rebuild();
+}
+
+}  // namespace silodem

@@ -1,0 +1,92 @@
+#pragma once
+#include <cstdint>
+#include <vector>
+
+#include "cell_grid.hpp"
+#include "cell_sort.hpp"
+#include "hooke_history.hpp"
+#include "neighbor_list.hpp"
+#include "particle_store.hpp"
+#include "recirculation.hpp"
+#include "scene_geometry.hpp"
+
+namespace silodem {
+
+/// When the store is re-sorted by cell.
+enum class ResortPolicy { kOnRebuild, kEveryStep, kNever };
+
+/// Neighbour-list and blocking parameters (none depends on the thread count).
+struct NeighborParams {
+  double skin = 0.2;
+  int block_w = 2;  // cells per block along x
+  int block_h = 0;  // cells per block along y (0: full-height columns, two colours)
+  ResortPolicy resort = ResortPolicy::kOnRebuild;
+};
+
+/// Rectangle covered by the cell grid (particles outside are clamped to its edge cells).
+struct Domain {
+  double x_lo = 0, x_hi = 90, y_lo = 0, y_hi = 135;
+};
+
+/// Everything that defines the dynamics.
+struct SimParams {
+  HookeParams contact;
+  SceneGeometry scene;
+  NeighborParams neighbor;
+  Domain domain;
+  RecirculationParams recirculation;
+};
+
+/// A grain's centre passing below the floor inside an orifice.
+struct ExitEvent {
+  ParticleId id;
+  int orifice;
+  double x;
+};
+
+/// The time-stepping engine: one velocity-Verlet step in LAMMPS's order of operations.
+class Simulation {
+ public:
+  Simulation(const SimParams& params, ParticleStore store);
+
+  /// First force evaluation (LAMMPS setup: no history increment). Called once per run.
+  void setup();
+  /// Restores the stepping state after a checkpoint: lists rebuilt from the build positions.
+  void restore(Step step, const std::vector<std::array<ParticleId, 2>>& pairs,
+               const std::vector<std::array<double, 2>>& history);
+  /// One step.
+  void step();
+
+  const SimParams& params() const { return params_; }
+  ParticleStore& store() { return store_; }
+  const ParticleStore& store() const { return store_; }
+  const NeighborList& list() const { return list_; }
+  NeighborList& list() { return list_; }
+  const CellGrid& grid() const { return grid_; }
+  Step step_count() const { return step_; }
+  double time() const { return static_cast<double>(step_) * params_.contact.dt; }
+  /// Exits of the last step, in id order.
+  const std::vector<ExitEvent>& exits() const { return exits_; }
+  std::int64_t rebuilds() const { return rebuilds_; }
+  /// Translational kinetic energy per mobile grain (fixed summation order).
+  double kinetic_energy_per_grain() const;
+  /// Removes particles (e.g. the plugs of the orifices) and rebuilds the lists.
+  void remove_particles(const std::vector<std::uint8_t>& drop);
+  /// Forces a list rebuild (and re-sort, unless the policy is kNever) now.
+  void rebuild();
+
+ private:
+  void detect_exits_and_recirculate(long below_floor);
+
+  SimParams params_;
+  ParticleStore store_;
+  CellGrid grid_;
+  CellSort cells_;
+  NeighborList list_, old_list_;
+  Recirculator recirculator_;
+  Step step_ = 0;
+  std::int64_t rebuilds_ = 0;
+  std::vector<ExitEvent> exits_;
+};
+
+}  // namespace silodem
