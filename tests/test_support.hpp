@@ -1,4 +1,6 @@
 #pragma once
+#include <algorithm>
+#include <cmath>
 #include <string>
 
 #include "lammps_io.hpp"
@@ -30,6 +32,28 @@ inline ParticleStore store_from(const LammpsData& d) {
   s.reserve(d.atoms.size());
   for (const auto& a : d.atoms) s.add(a);
   return s;
+}
+
+/// Largest deviation of the mobile grains from a dump frame, per quantity.
+struct FrameDeviation {
+  double pos = 0, vel = 0, spin = 0;
+  std::size_t matched = 0;  // grains found in the frame
+};
+
+/// Compares every mobile grain of the store with the frame (by id).
+inline FrameDeviation deviation_from(const ParticleStore& s, const DumpFrame& f) {
+  FrameDeviation d;
+  for (std::size_t i = 0; i < s.size(); ++i) {
+    if (s.frozen[i]) continue;
+    const auto it = f.atoms.find(s.id[i]);
+    if (it == f.atoms.end()) continue;
+    const auto& r = it->second;
+    d.pos = std::max({d.pos, std::abs(s.x[i] - r[0]), std::abs(s.y[i] - r[1])});
+    d.vel = std::max({d.vel, std::abs(s.vx[i] - r[2]), std::abs(s.vy[i] - r[3])});
+    d.spin = std::max(d.spin, std::abs(s.omega[i] - r[4]));
+    ++d.matched;
+  }
+  return d;
 }
 
 }  // namespace silodem::test
