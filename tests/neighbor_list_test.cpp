@@ -1,0 +1,210 @@
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cstdio>
+#include <map>
+#include <random>
+#include <set>
+#include <utility>
+#include <vector>
+
+#include "test_support.hpp"
+
+namespace silodem {
+namespace {
+
+using Pair = std::pair<ParticleId, ParticleId>;  // (smaller id, larger id)
+
+Pair make_pair_of(ParticleId a, ParticleId b) { return a < b ? Pair{a, b} : Pair{b, a}; }
+
+struct Case {
+  unsigned seed;
+  int block_w, block_h;
+  double fill;  // grains' area fraction over the scatter region (> 1: heavily overlapping)
+  double skin;
+  ResortPolicy resort;
+};
+
+constexpr double kDMax = 1.15;  // one grain of this diameter is always present: fixes the cell
+
+/// Grid domain [0, 20] x [0, 15]; grains scattered over [-2, 22] x [-2, 17], so some lie
+/// outside the grid and are clamped; a row of touching frozen 0.1 d particles; and grains
+/// exactly on cell edges and corners.
+ParticleStore random_state(const Case& c, const CellGrid& grid, const Domain& dom) {
+  std::mt19937_64 rng(c.seed);
+  std::uniform_real_distribution<double> diam(0.85, kDMax), ux(dom.x_lo - 2, dom.x_hi + 2),
+      uy(dom.y_lo - 2, dom.y_hi + 2), unit(0.0, 1.0);
+  ParticleStore s;
+  ParticleId id = 0;
+  s.add({.id = id++, .x = 10.0, .y = 7.0, .radius = 0.5 * kDMax});
+  const double area = (dom.x_hi - dom.x_lo + 4) * (dom.y_hi - dom.y_lo + 4);
+  const int n = static_cast<int>(c.fill * area / (std::numbers::pi / 4.0));
+  for (int k = 0; k < n; ++k) {
+    const double d = diam(rng);
+    s.add({.id = id++, .x = ux(rng), .y = uy(rng), .radius = 0.5 * d, .frozen = unit(rng) < 0.1});
+  }
+  // Frozen floor (frozen-frozen pairs within the cutoff everywhere along it).
+  for (double x = 0.05; x < dom.x_hi; x += 0.1)
+    s.add({.id = id++, .x = x, .y = 5.0, .radius = 0.05, .frozen = true});
+  // Centres exactly on cell edges and corners, including the far grid edge and beyond.
+  std::uniform_int_distribution<int> kx(-1, grid.ncx + 1), ky(-1, grid.ncy + 1);
+  for (int k = 0; k < 60; ++k) {
+    const double ex = grid.x_lo + kx(rng) * grid.cell, ey = grid.y_lo + ky(rng) * grid.cell;
+    const int kind = k % 3;  // corner, vertical edge, horizontal edge
+    s.add({.id = id++,
+           .x = kind == 2 ? ux(rng) : ex,
+           .y = kind == 1 ? uy(rng) : ey,
+           .radius = 0.5 * diam(rng)});
+  }
+  return s;
+}
+
+/// The listing predicate, written exactly as the list writes it (same rounding).
+bool within_cutoff(const ParticleStore& s, std::size_t i, std::size_t j, double skin) {
+  const double dx = s.x[i] - s.x[j], dy = s.y[i] - s.y[j];
+  const double cut = s.radius[i] + s.radius[j] + skin;
+  return dx * dx + dy * dy <= cut * cut;
+}
+
+/// The contact predicate of the pair kernel (touching exactly is no contact).
+bool in_contact(const ParticleStore& s, std::size_t i, std::size_t j) {
+  const double dx = s.x[i] - s.x[j], dy = s.y[i] - s.y[j];
+  const double radsum = s.radius[i] + s.radius[j];
+  return dx * dx + dy * dy < radsum * radsum;
+}
+
+void check_case(const Case& c) {
+  SCOPED_TRACE(::testing::Message() << "seed " << c.seed << " block " << c.block_w << "x"
+                                    << c.block_h << " fill " << c.fill << " skin " << c.skin
+                                    << " resort " << static_cast<int>(c.resort));
+  SimParams p;
+  p.domain = {0.0, 20.0, 0.0, 15.0};
+  p.neighbor = {.skin = c.skin, .block_w = c.block_w, .block_h = c.block_h, .resort = c.resort};
+  // Same cell rule as Simulation: 2 R_max + skin.
+  const CellGrid grid = CellGrid::make(p.domain.x_lo, p.domain.x_hi, p.domain.y_lo, p.domain.y_hi,
+                                       kDMax + c.skin, c.block_w, c.block_h);
+  Simulation sim(p, random_state(c, grid, p.domain));
+  ASSERT_EQ(sim.grid().cell, grid.cell);
+  ASSERT_EQ(sim.grid().ncx, grid.ncx);
+  ASSERT_EQ(sim.grid().ncy, grid.ncy);
+  sim.rebuild();
+  const ParticleStore& s = sim.store();
+  const NeighborList& list = sim.list();
+  const CellGrid& g = sim.grid();
+  const std::size_t n = s.size();
+
+  // Brute force.
+  std::set<Pair> near, contacts;
+  std::size_t frozen_near = 0;
+  for (std::size_t i = 0; i < n; ++i)
+    for (std::size_t j = i + 1; j < n; ++j) {
+      if (s.frozen[i] && s.frozen[j]) {
+        frozen_near += within_cutoff(s, i, j, c.skin) ? 1 : 0;
+        continue;
+      }
+      if (within_cutoff(s, i, j, c.skin)) near.insert(make_pair_of(s.id[i], s.id[j]));
+      if (in_contact(s, i, j)) contacts.insert(make_pair_of(s.id[i], s.id[j]));
+    }
+  ASSERT_GT(frozen_near, 0u) << "the state must contain frozen-frozen pairs within the cutoff";
+  ASSERT_GT(contacts.size(), 0u);
+
+  // The list: each pair once, never frozen-frozen.
+  ASSERT_EQ(list.num_rows(), n);
+  std::map<Pair, int> listed;
+  std::set<Pair> listed_contacts;
+  for (std::size_t row = 0; row < list.num_rows(); ++row) {
+    const Index i = list.owner[row];
+    for (Index k = list.row_begin[row]; k < list.row_begin[row + 1]; ++k) {
+      const Index j = list.partner[k];
+      ASSERT_NE(i, j);
+      EXPECT_FALSE(s.frozen[i] && s.frozen[j]) << "frozen-frozen pair listed: ids " << s.id[i]
+                                               << ", " << s.id[j];
+      const Pair pr = make_pair_of(s.id[i], s.id[j]);
+      ++listed[pr];
+      if (in_contact(s, i, j)) listed_contacts.insert(pr);
+    }
+  }
+  std::set<Pair> listed_set;
+  for (const auto& [pr, count] : listed) {
+    EXPECT_EQ(count, 1) << "pair (" << pr.first << ", " << pr.second << ") listed " << count
+                        << " times";
+    listed_set.insert(pr);
+  }
+  EXPECT_EQ(listed_contacts, contacts) << "contacts differ from the O(N^2) search";
+  std::vector<Pair> missing;
+  std::set_difference(near.begin(), near.end(), listed_set.begin(), listed_set.end(),
+                      std::back_inserter(missing));
+  EXPECT_TRUE(missing.empty()) << missing.size() << " pairs within the cutoff not listed, e.g. ("
+                               << (missing.empty() ? 0 : missing[0].first) << ", "
+                               << (missing.empty() ? 0 : missing[0].second) << ")";
+  EXPECT_EQ(listed_set, near);
+
+  // Blocks: the rows of block b are exactly the particles whose (clamped) cell is in block b.
+  const int nb = g.num_blocks();
+  ASSERT_EQ(list.block_row_begin.size(), static_cast<std::size_t>(nb) + 1);
+  EXPECT_EQ(list.block_row_begin[0], 0);
+  EXPECT_EQ(list.block_row_begin[nb], static_cast<Index>(n));
+  auto block_of = [&](Index i) {
+    const int cx = g.clamp_cx(s.x[i]), cy = g.clamp_cy(s.y[i]);
+    return g.block_index(cx / g.block_w, cy / g.block_h);
+  };
+  for (int b = 0; b < nb; ++b)
+    for (Index row = list.block_row_begin[b]; row < list.block_row_begin[b + 1]; ++row)
+      ASSERT_EQ(block_of(list.owner[row]), b) << "row " << row;
+
+  // Colouring, checked directly: every non-empty block in its colour's list exactly once, and
+  // within one colour the particles written by different blocks (row owners and partners) are
+  // disjoint.
+  std::vector<int> seen(static_cast<std::size_t>(nb), 0);
+  std::size_t pairs_covered = 0;
+  for (int colour = 0; colour < CellGrid::kNumColours; ++colour) {
+    std::vector<int> writer(n, -1);  // block of this colour that writes each particle
+    for (const int b : list.colour_blocks[colour]) {
+      ++seen[b];
+      EXPECT_EQ(g.colour_of(b), colour);
+      for (Index row = list.block_row_begin[b]; row < list.block_row_begin[b + 1]; ++row) {
+        auto claim = [&](Index q) {
+          if (writer[q] != -1 && writer[q] != b)
+            ADD_FAILURE() << "colour " << colour << ": particle id " << s.id[q]
+                          << " written by blocks " << writer[q] << " and " << b;
+          writer[q] = b;
+        };
+        claim(list.owner[row]);
+        for (Index k = list.row_begin[row]; k < list.row_begin[row + 1]; ++k) {
+          claim(list.partner[k]);
+          ++pairs_covered;
+        }
+      }
+    }
+  }
+  for (int b = 0; b < nb; ++b)
+    EXPECT_EQ(seen[b], list.block_row_begin[b + 1] > list.block_row_begin[b] ? 1 : 0)
+        << "block " << b;
+  EXPECT_EQ(pairs_covered, list.num_pairs()) << "some pairs are in no coloured block";
+}
+
+TEST(NeighborList, MatchesBruteForceAndColouringIsValid) {
+  int cases = 0;
+  for (const unsigned seed : {1u, 2u, 3u})
+    for (const int bw : {1, 2, 4})
+      for (const int bh : {0, 3})
+        for (const double fill : {0.2, 0.7, 1.5})
+          for (const double skin : {0.2, 0.5})
+            for (const ResortPolicy r : {ResortPolicy::kOnRebuild, ResortPolicy::kNever}) {
+              check_case({seed, bw, bh, fill, skin, r});
+              ++cases;
+              if (HasFatalFailure()) return;
+            }
+  std::printf("%d random states checked\n", cases);
+}
+
+// Block shapes that do not tile the grid evenly (a narrow last block column and row) and
+// blocks of one cell: the colouring must still hold at the ragged edges.
+TEST(NeighborList, RaggedAndSingleCellBlocks) {
+  for (const unsigned seed : {7u, 8u})
+    for (const auto& [bw, bh] : {std::pair{1, 1}, std::pair{3, 2}, std::pair{5, 4}, std::pair{1, 5}})
+      check_case({seed, bw, bh, 1.0, 0.2, ResortPolicy::kOnRebuild});
+}
+
+}  // namespace
+}  // namespace silodem
