@@ -11,7 +11,9 @@ endif()
 option(SILODEM_ENABLE_TESTS "Build the GoogleTest suite" ON)
 option(SILODEM_ENABLE_BENCHMARKS "Build the Google Benchmark micro-benchmarks" ON)
 option(SILODEM_ENABLE_SANITIZERS "Build with address and undefined-behaviour sanitizers" OFF)
-option(SILODEM_ENABLE_NATIVE "Tune for the build machine (-march=native)" OFF)
+# The force kernels are written for the compiler to vectorise; -march=native gives AVX2 /
+# AVX-512 on the machines this runs on. Bits are reproducible for one binary (the contract).
+set(SILODEM_ARCH "native" CACHE STRING "Value for -march (empty: compiler default)")
 
 find_package(OpenMP REQUIRED)
 find_package(fmt REQUIRED)
@@ -23,11 +25,12 @@ find_path(RANDOM123_INCLUDE_DIR Random123/philox.h REQUIRED)
 find_path(XXHASH_INCLUDE_DIR xxhash.h REQUIRED)
 find_library(XXHASH_LIBRARY xxhash REQUIRED)
 
-# Reproducible floating point: no contraction into FMA, no fast-math, same code on every thread count.
-set(SILODEM_FP_FLAGS -ffp-contract=off -fno-fast-math)
+# Reproducible floating point: no contraction into FMA, no fast-math (value-changing); errno
+# and FP-exception flags are not used, so sqrt and selects compile to plain instructions.
+set(SILODEM_FP_FLAGS -ffp-contract=off -fno-fast-math -fno-math-errno -fno-trapping-math)
 add_compile_options(-Wall -Wextra -Wpedantic ${SILODEM_FP_FLAGS})
-if(SILODEM_ENABLE_NATIVE)
-  add_compile_options(-march=native)
+if(SILODEM_ARCH)
+  add_compile_options(-march=${SILODEM_ARCH})
 endif()
 if(SILODEM_ENABLE_SANITIZERS)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer)

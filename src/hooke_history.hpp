@@ -31,7 +31,7 @@ inline ContactResult hooke_history_contact(const HookeParams& p, double dx, doub
                                            double meff, double& sx, double& sy) {
   const double r = std::sqrt(rsq);
   const double rinv = 1.0 / r;
-  const double rsqinv = 1.0 / rsq;
+  const double rsqinv = rinv * rinv;
   // Normal.
   const double vnnr = vrx * dx + vry * dy;
   const double vnx = dx * vnnr * rsqinv;
@@ -43,38 +43,35 @@ inline ContactResult hooke_history_contact(const HookeParams& p, double dx, doub
   const double vtrx = (vrx - vnx) + dy * wr;
   const double vtry = (vry - vny) - dx * wr;
   // History.
+  double hx = sx, hy = sy;
   if constexpr (UpdateHistory) {
-    sx += vtrx * p.dt;
-    sy += vtry * p.dt;
+    hx += vtrx * p.dt;
+    hy += vtry * p.dt;
   }
-  const double shrmag2 = sx * sx + sy * sy;
+  const double shrmag2 = hx * hx + hy * hy;
   if constexpr (UpdateHistory) {
-    const double rsht = (sx * dx + sy * dy) * rsqinv;
-    sx -= rsht * dx;
-    sy -= rsht * dy;
+    const double rsht = (hx * dx + hy * dy) * rsqinv;
+    hx -= rsht * dx;
+    hy -= rsht * dy;
   }
   // Trial tangential force.
   const double gtm = meff * p.gamma_t;
-  double fsx = -(p.kt * sx + gtm * vtrx);
-  double fsy = -(p.kt * sy + gtm * vtry);
-  // Coulomb limit (damping included in the normal force).
+  const double fsx = -(p.kt * hx + gtm * vtrx);
+  const double fsy = -(p.kt * hy + gtm * vtry);
+  // Coulomb limit (damping included in the normal force), branch-free: about a third of
+  // the contacts of a packing slide, too many for a predictable branch.
   const double fn = p.mu * std::fabs(ccel * r);
   const double fs2 = fsx * fsx + fsy * fsy;
-  if (fs2 > fn * fn) {
-    if (shrmag2 != 0.0) {
-      const double ratio = fn / std::sqrt(fs2);
-      const double ax = gtm * vtrx / p.kt;
-      const double ay = gtm * vtry / p.kt;
-      sx = ratio * (sx + ax) - ax;
-      sy = ratio * (sy + ay) - ay;
-      fsx *= ratio;
-      fsy *= ratio;
-    } else {
-      fsx = 0.0;
-      fsy = 0.0;
-    }
-  }
-  return {dx * ccel + fsx, dy * ccel + fsy, rinv * (dx * fsy - dy * fsx)};
+  const bool slide = fs2 > fn * fn;
+  const bool rescale = slide && shrmag2 != 0.0;
+  const double ratio = fn / std::sqrt(fs2);
+  const double fscale = slide ? (rescale ? ratio : 0.0) : 1.0;
+  const double ax = gtm * vtrx / p.kt;
+  const double ay = gtm * vtry / p.kt;
+  sx = rescale ? ratio * (hx + ax) - ax : hx;
+  sy = rescale ? ratio * (hy + ay) - ay : hy;
+  const double ftx = fsx * fscale, fty = fsy * fscale;
+  return {dx * ccel + ftx, dy * ccel + fty, rinv * (dx * fty - dy * ftx)};
 }
 
 /// Contact time of a head-on collision, pi / omega_d (contact-model.md "Derived numbers").

@@ -35,7 +35,7 @@ DriftReport kick_drift(ParticleStore& s, double dt, double floor_y) {
     const double ddx = x[i] - xb[i], ddy = y[i] - yb[i];
     const double d2 = ddx * ddx + ddy * ddy;
     dmax = d2 > dmax ? d2 : dmax;
-    below += (y[i] < floor_y && im[i] != 0.0) ? 1 : 0;
+    below += y[i] < floor_y ? 1 : 0;
   }
   return {dmax, below};
 }
@@ -43,51 +43,64 @@ DriftReport kick_drift(ParticleStore& s, double dt, double floor_y) {
 namespace {
 
 template <bool UpdateHistory>
-void external_loop(ParticleStore& s, const SceneGeometry& scene, const HookeParams& p, bool kick) {
-  const long n = static_cast<long>(s.size());
-  const double dth = 0.5 * p.dt;
-  const double g = scene.gravity ? scene.g : 0.0;
-  const bool walls = scene.walls;
-  const bool analytic_floor = scene.floor && scene.floor_model == FloorModel::kAnalytic;
-  const double W = scene.width;
-#pragma omp parallel for schedule(static)
-  for (long i = 0; i < n; ++i) {
-    if (s.frozen[i]) {
-      // Frozen particles: force and torque zeroed (LAMMPS fix freeze).
-      s.fx[i] = s.fy[i] = s.torque[i] = 0.0;
-      continue;
-    }
-    double fx = s.fx[i], fy = s.fy[i], t = s.torque[i];
-    const double m = s.mass[i];
-    // Gravity.
-    fy -= m * g;
-    // Walls.
-    if (walls)
-      side_wall_force<UpdateHistory>(p, W, s.x[i], s.radius[i], s.vx[i], s.vy[i], s.omega[i], m,
-                                     fx, fy, t, s.wall_sx[i], s.wall_sy[i]);
-    if (analytic_floor)
-      analytic_floor_force<UpdateHistory>(p, scene, s.x[i], s.y[i], s.radius[i], s.vx[i], s.vy[i],
-                                          s.omega[i], m, fx, fy, t, s.floor_sx[i], s.floor_sy[i]);
-    s.fx[i] = fx;
-    s.fy[i] = fy;
-    s.torque[i] = t;
-    if (kick) {
-      const double dtfm = dth * s.inv_mass[i];
-      s.vx[i] += dtfm * fx;
-      s.vy[i] += dtfm * fy;
-      s.omega[i] += dth * s.inv_inertia[i] * t;
-    }
+void flat_walls(ParticleStore& s, const SceneGeometry& scene, const HookeParams& p,
+                std::span<const Index> walls, std::span<const Index> floor) {
+  const long nw = static_cast<long>(walls.size());
+#pragma omp for schedule(static)
+  for (long q = 0; q < nw; ++q) {
+    const Index i = walls[q];
+    side_wall_force<UpdateHistory>(p, scene.width, s.x[i], s.radius[i], s.vx[i], s.vy[i],
+                                   s.omega[i], s.mass[i], s.fx[i], s.fy[i], s.torque[i],
+                                   s.wall_sx[i], s.wall_sy[i]);
+  }
+  const long nf = static_cast<long>(floor.size());
+#pragma omp for schedule(static)
+  for (long q = 0; q < nf; ++q) {
+    const Index i = floor[q];
+    analytic_floor_force<UpdateHistory>(p, scene, s.x[i], s.y[i], s.radius[i], s.vx[i], s.vy[i],
+                                        s.omega[i], s.mass[i], s.fx[i], s.fy[i], s.torque[i],
+                                        s.floor_sx[i], s.floor_sy[i]);
   }
 }
 
 }  // namespace
 
-void external_forces_and_kick(ParticleStore& s, const SceneGeometry& scene, const HookeParams& p,
-                              bool update_history, bool kick) {
+void flat_wall_forces(ParticleStore& s, const SceneGeometry& scene, const HookeParams& p,
+                      std::span<const Index> wall_candidates,
+                      std::span<const Index> floor_candidates, bool update_history) {
   if (update_history)
-    external_loop<true>(s, scene, p, kick);
+    flat_walls<true>(s, scene, p, wall_candidates, floor_candidates);
   else
-    external_loop<false>(s, scene, p, kick);
+    flat_walls<false>(s, scene, p, wall_candidates, floor_candidates);
+}
+
+void gravity_and_kick(ParticleStore& s, const SceneGeometry& scene, double dt, bool kick) {
+  const long n = static_cast<long>(s.size());
+  const double dth = 0.5 * dt;
+  const double g = scene.gravity ? scene.g : 0.0;
+  double* __restrict vx = s.vx.data();
+  double* __restrict vy = s.vy.data();
+  double* __restrict w = s.omega.data();
+  const double* __restrict fx = s.fx.data();
+  double* __restrict fy = s.fy.data();
+  const double* __restrict tq = s.torque.data();
+  const double* __restrict m = s.mass.data();
+  const double* __restrict im = s.inv_mass.data();
+  const double* __restrict ii = s.inv_inertia.data();
+  if (!kick) {
+#pragma omp for simd schedule(static)
+    for (long i = 0; i < n; ++i) fy[i] -= im[i] != 0.0 ? m[i] * g : 0.0;
+    return;
+  }
+#pragma omp for simd schedule(static) nowait
+  for (long i = 0; i < n; ++i) {
+    // Frozen particles (1/m = 0) feel no gravity and do not move (LAMMPS fix freeze).
+    fy[i] -= im[i] != 0.0 ? m[i] * g : 0.0;
+    const double dtfm = dth * im[i];
+    vx[i] += dtfm * fx[i];
+    vy[i] += dtfm * fy[i];
+    w[i] += dth * ii[i] * tq[i];
+  }
 }
 
 }  // namespace silodem

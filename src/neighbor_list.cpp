@@ -92,6 +92,7 @@ void NeighborList::build(const CellGrid& grid, const CellSort& cells, const Part
   for (std::size_t p = 0; p < n; ++p) row_begin[p + 1] = row_begin[p] + count[p];
   const std::size_t pairs = static_cast<std::size_t>(row_begin[n]);
   partner.resize(pairs);
+  pair_owner.resize(pairs);
   hist_x.resize(pairs);
   hist_y.resize(pairs);
   // Place, carrying history by pair identity.
@@ -105,6 +106,7 @@ void NeighborList::build(const CellGrid& grid, const CellSort& cells, const Part
         k = row_begin[p];
       }
       partner[k] = j;
+      pair_owner[k] = i;
       const auto h = old_index.empty() ? std::array<double, 2>{0.0, 0.0}
                                        : lookup(old, old_row, old_index[i], old_index[j]);
       hist_x[k] = h[0];

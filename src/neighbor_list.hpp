@@ -19,6 +19,7 @@ class NeighborList {
   std::vector<Index> owner;      // storage index of the particle of each row
   std::vector<Index> row_begin;  // entries of row p are [row_begin[p], row_begin[p + 1])
   std::vector<Index> partner;    // storage index of j
+  std::vector<Index> pair_owner; // storage index of i (the row's owner), per entry
   std::vector<double> hist_x, hist_y;
   std::vector<Index> block_row_begin;                          // rows of block b
   std::array<std::vector<int>, CellGrid::kNumColours> colour_blocks;  // non-empty blocks

@@ -1,11 +1,63 @@
 #include "pair_forces.hpp"
 
+#include <algorithm>
+#include <cstdint>
+
 namespace silodem {
 
 namespace {
 
+/// Entries handled per batch: the batch's scratch arrays stay in L1.
+constexpr int kBatch = 128;
+
+/// Contacts of one batch: indices and results in contiguous arrays so the force law runs
+/// as SIMD.
+struct ContactBatch {
+  alignas(64) std::uint8_t touch[kBatch];
+  alignas(64) Index k[kBatch];
+  alignas(64) double hx[kBatch], hy[kBatch];
+  alignas(64) double fx[kBatch], fy[kBatch], ti[kBatch], tj[kBatch];
+};
+
+thread_local ContactBatch t_batch;
+
+/// Select: flags the entries [k0, k1) that touch (touching exactly is no contact) and zeroes
+/// the history of the others; then compacts the touching ones. About half the listed pairs
+/// touch, so both steps are branch-free.
+int select_contacts(const ParticleStore& s, NeighborList& list, Index k0, Index k1,
+                    ContactBatch& b) {
+  const double* __restrict x = s.x.data();
+  const double* __restrict y = s.y.data();
+  const double* __restrict rad = s.radius.data();
+  const Index* __restrict partner = list.partner.data();
+  const Index* __restrict owner = list.pair_owner.data();
+  double* __restrict hx = list.hist_x.data();
+  double* __restrict hy = list.hist_y.data();
+  std::uint8_t* __restrict touch = b.touch;
+  const int n = k1 - k0;
+#pragma omp simd
+  for (int q = 0; q < n; ++q) {
+    const Index k = k0 + q;
+    const Index i = owner[k], j = partner[k];
+    const double dx = x[i] - x[j], dy = y[i] - y[j];
+    const double radsum = rad[i] + rad[j];
+    const bool t = dx * dx + dy * dy < radsum * radsum;
+    touch[q] = t ? 1 : 0;
+    hx[k] = t ? hx[k] : 0.0;
+    hy[k] = t ? hy[k] : 0.0;
+  }
+  int nc = 0;
+  for (int q = 0; q < n; ++q) {
+    b.k[nc] = k0 + q;
+    nc += touch[q];
+  }
+  return nc;
+}
+
+/// Evaluate: gathers each contact's state and applies the force law (vectorised).
 template <bool UpdateHistory>
-void block_pairs(ParticleStore& s, NeighborList& list, const HookeParams& p, int b) {
+void evaluate_contacts(const ParticleStore& s, const NeighborList& list, const HookeParams& p,
+                       int nc, ContactBatch& b) {
   const double* __restrict x = s.x.data();
   const double* __restrict y = s.y.data();
   const double* __restrict vx = s.vx.data();
@@ -14,47 +66,61 @@ void block_pairs(ParticleStore& s, NeighborList& list, const HookeParams& p, int
   const double* __restrict rad = s.radius.data();
   const double* __restrict m = s.mass.data();
   const double* __restrict im = s.inv_mass.data();
+  const Index* __restrict partner = list.partner.data();
+  const Index* __restrict owner = list.pair_owner.data();
+  const double* __restrict hx0 = list.hist_x.data();
+  const double* __restrict hy0 = list.hist_y.data();
+#pragma omp simd
+  for (int c = 0; c < nc; ++c) {
+    const Index k = b.k[c];
+    const Index i = owner[k], j = partner[k];
+    const double dx = x[i] - x[j], dy = y[i] - y[j];
+    const double rsq = dx * dx + dy * dy;
+    const double Ri = rad[i], Rj = rad[j], mi = m[i], mj = m[j];
+    // LAMMPS's effective mass: a frozen partner counts as infinitely heavy.
+    const double meff = im[i] == 0.0 ? mj : (im[j] == 0.0 ? mi : mi * mj / (mi + mj));
+    double hx = hx0[k], hy = hy0[k];
+    const ContactResult r = hooke_history_contact<UpdateHistory>(
+        p, dx, dy, rsq, Ri + Rj, vx[i] - vx[j], vy[i] - vy[j], Ri * w[i] + Rj * w[j], meff, hx, hy);
+    b.hx[c] = hx;
+    b.hy[c] = hy;
+    b.fx[c] = r.fx;
+    b.fy[c] = r.fy;
+    b.ti[c] = Ri * r.tor;
+    b.tj[c] = Rj * r.tor;
+  }
+}
+
+/// Scatter: history back to the list, forces and torques to both grains, in list order.
+void scatter_contacts(ParticleStore& s, NeighborList& list, int nc, const ContactBatch& b) {
   double* __restrict fx = s.fx.data();
   double* __restrict fy = s.fy.data();
   double* __restrict tq = s.torque.data();
   const Index* __restrict partner = list.partner.data();
-  double* __restrict hx = list.hist_x.data();
-  double* __restrict hy = list.hist_y.data();
-  for (Index row = list.block_row_begin[b]; row < list.block_row_begin[b + 1]; ++row) {
-    const Index k0 = list.row_begin[row], k1 = list.row_begin[row + 1];
-    if (k0 == k1) continue;
-    const Index i = list.owner[row];
-    const double xi = x[i], yi = y[i], vxi = vx[i], vyi = vy[i], Ri = rad[i], wRi = Ri * w[i];
-    const double mi = m[i];
-    const bool frozen_i = im[i] == 0.0;
-    double fxi = 0, fyi = 0, ti = 0;
-    for (Index k = k0; k < k1; ++k) {
-      const Index j = partner[k];
-      const double dx = xi - x[j], dy = yi - y[j];
-      const double rsq = dx * dx + dy * dy;
-      const double radsum = Ri + rad[j];
-      // Apart (touching exactly is no contact): the pair's history is zeroed.
-      if (rsq >= radsum * radsum) {
-        hx[k] = 0.0;
-        hy[k] = 0.0;
-        continue;
-      }
-      const double mj = m[j];
-      // LAMMPS's effective mass: a frozen partner counts as infinitely heavy.
-      const double meff = frozen_i ? mj : (im[j] == 0.0 ? mi : mi * mj / (mi + mj));
-      const double Rj = rad[j];
-      const ContactResult c = hooke_history_contact<UpdateHistory>(
-          p, dx, dy, rsq, radsum, vxi - vx[j], vyi - vy[j], wRi + Rj * w[j], meff, hx[k], hy[k]);
-      fxi += c.fx;
-      fyi += c.fy;
-      ti -= Ri * c.tor;
-      fx[j] -= c.fx;
-      fy[j] -= c.fy;
-      tq[j] -= Rj * c.tor;
-    }
-    fx[i] += fxi;
-    fy[i] += fyi;
-    tq[i] += ti;
+  const Index* __restrict owner = list.pair_owner.data();
+  for (int c = 0; c < nc; ++c) {
+    const Index k = b.k[c];
+    const Index i = owner[k], j = partner[k];
+    list.hist_x[k] = b.hx[c];
+    list.hist_y[k] = b.hy[c];
+    fx[i] += b.fx[c];
+    fy[i] += b.fy[c];
+    tq[i] -= b.ti[c];
+    fx[j] -= b.fx[c];
+    fy[j] -= b.fy[c];
+    tq[j] -= b.tj[c];
+  }
+}
+
+template <bool UpdateHistory>
+void block_pairs(ParticleStore& s, NeighborList& list, const HookeParams& p, int blk) {
+  const Index k0 = list.row_begin[list.block_row_begin[blk]];
+  const Index k1 = list.row_begin[list.block_row_begin[blk + 1]];
+  ContactBatch& b = t_batch;
+  for (Index k = k0; k < k1; k += kBatch) {
+    const int nc = select_contacts(s, list, k, std::min<Index>(k + kBatch, k1), b);
+    evaluate_contacts<UpdateHistory>(s, list, p, nc, b);
+    scatter_contacts(s, list, nc, b);
   }
 }
 

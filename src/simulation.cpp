@@ -1,6 +1,7 @@
 #include "simulation.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <numeric>
 #include <stdexcept>
 
@@ -53,7 +54,42 @@ void Simulation::rebuild() {
   list_.build(grid_, cells_, store_, params_.neighbor.skin, old_list_, old_index);
   store_.x_build = store_.x;
   store_.y_build = store_.y;
+  collect_flat_wall_candidates();
   ++rebuilds_;
+}
+
+void Simulation::collect_flat_wall_candidates() {
+  // A grain farther than the skin from a flat wall cannot reach it before the next build
+  // (nothing moves more than skin/2 in between); its wall history is then zero.
+  const SceneGeometry& sc = params_.scene;
+  const double skin = params_.neighbor.skin;
+  const bool analytic = sc.floor && sc.floor_model == FloorModel::kAnalytic;
+  const double ys = sc.floor_surface();
+  wall_candidates_.clear();
+  floor_candidates_.clear();
+  for (std::size_t i = 0; i < store_.size(); ++i) {
+    if (store_.frozen[i]) continue;
+    const double x = store_.x[i], R = store_.radius[i];
+    if (sc.walls && (x - R <= skin || sc.width - x - R <= skin))
+      wall_candidates_.push_back(static_cast<Index>(i));
+    else
+      store_.wall_sx[i] = store_.wall_sy[i] = 0.0;
+    if (analytic && std::abs(store_.y[i] - ys) <= R + skin)
+      floor_candidates_.push_back(static_cast<Index>(i));
+    else
+      store_.floor_sx[i] = store_.floor_sy[i] = 0.0;
+  }
+}
+
+void Simulation::evaluate_forces(bool update_history, bool kick) {
+  const HookeParams& p = params_.contact;
+#pragma omp parallel
+  {
+    accumulate_pair_forces(store_, list_, p, update_history);
+    flat_wall_forces(store_, params_.scene, p, wall_candidates_, floor_candidates_,
+                     update_history);
+    gravity_and_kick(store_, params_.scene, p.dt, kick);
+  }
 }
 
 void Simulation::setup() {
@@ -61,9 +97,7 @@ void Simulation::setup() {
   std::fill(store_.fx.begin(), store_.fx.end(), 0.0);
   std::fill(store_.fy.begin(), store_.fy.end(), 0.0);
   std::fill(store_.torque.begin(), store_.torque.end(), 0.0);
-#pragma omp parallel
-  accumulate_pair_forces(store_, list_, params_.contact, false);
-  external_forces_and_kick(store_, params_.scene, params_.contact, false, false);
+  evaluate_forces(false, false);
 }
 
 void Simulation::restore(Step step, const std::vector<std::array<ParticleId, 2>>& pairs,
@@ -108,9 +142,7 @@ void Simulation::step() {
   const double half_skin = 0.5 * params_.neighbor.skin;
   if (params_.neighbor.resort == ResortPolicy::kEveryStep || drift.max_disp_sq > half_skin * half_skin)
     rebuild();
-#pragma omp parallel
-  accumulate_pair_forces(store_, list_, p, true);
-  external_forces_and_kick(store_, params_.scene, p, true, true);
+  evaluate_forces(true, true);
   ++step_;
   detect_exits_and_recirculate(drift.below_floor);
 }

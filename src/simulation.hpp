@@ -77,6 +77,8 @@ class Simulation {
 
  private:
   void detect_exits_and_recirculate(long below_floor);
+  void collect_flat_wall_candidates();
+  void evaluate_forces(bool update_history, bool kick);
 
   SimParams params_;
   ParticleStore store_;
@@ -87,6 +89,8 @@ class Simulation {
   Step step_ = 0;
   std::int64_t rebuilds_ = 0;
   std::vector<ExitEvent> exits_;
+  // Grains that can touch a side wall or the analytic floor before the next build.
+  std::vector<Index> wall_candidates_, floor_candidates_;
 };
 
 }  // namespace silodem
