@@ -27,6 +27,8 @@ int main(int argc, char** argv) {
   app.add_option("--steps", steps, "time steps");
   app.add_option("--mu", mu, "friction");
   app.add_option("--width", width, "silo width");
+  double skin = 0.2;
+  app.add_option("--skin", skin, "neighbour skin (d)");
   app.add_option("--block-w", block_w, "cells per block along x");
   app.add_option("--block-h", block_h, "cells per block along y (0: full height)");
   CLI11_PARSE(app, argc, argv);
@@ -39,6 +41,7 @@ int main(int argc, char** argv) {
   p.domain = {d.xlo, d.xhi, d.ylo, d.yhi};
   p.recirculation.enabled = false;
   p.neighbor.block_w = block_w;
+  p.neighbor.skin = skin;
   p.neighbor.block_h = block_h;
   ParticleStore s;
   for (const auto& a : d.atoms) s.add(a);

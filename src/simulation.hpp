@@ -68,6 +68,8 @@ class Simulation {
   /// Exits of the last step, in id order.
   const std::vector<ExitEvent>& exits() const { return exits_; }
   std::int64_t rebuilds() const { return rebuilds_; }
+  const std::vector<Index>& wall_candidates() const { return wall_candidates_; }
+  const std::vector<Index>& floor_candidates() const { return floor_candidates_; }
   /// Translational kinetic energy per mobile grain (fixed summation order).
   double kinetic_energy_per_grain() const;
   /// Removes particles (e.g. the plugs of the orifices) and rebuilds the lists.

@@ -1,0 +1,43 @@
+#pragma once
+// Benchmark scenes: the shared LAMMPS reference state, tiled side by side to reach any size.
+#include <string>
+
+#include "lammps_io.hpp"
+#include "simulation.hpp"
+
+namespace silodem::bench {
+
+/// The reference data file shipped with the tests.
+inline std::string reference_data() {
+  return std::string(SILODEM_SOURCE_DIR) + "/tests/data/settled_w40_mu0.1.data";
+}
+
+/// `copies` copies of the reference silo (90 d wide) side by side, each with its two orifices;
+/// ids stay unique. The walls bound the whole row.
+inline Simulation tiled_reference(int copies, int block_w = 2, int block_h = 0) {
+  static const LammpsData d = read_lammps_data(reference_data(), 2);
+  SimParams p;
+  p.contact.mu = 0.1;
+  const double w = d.xhi - d.xlo;
+  p.scene.width = w * copies;
+  for (int c = 0; c < copies; ++c) {
+    p.scene.orifices.push_back({25.0 + w * c, 4.0});
+    p.scene.orifices.push_back({65.0 + w * c, 8.0});
+  }
+  p.domain = {d.xlo, d.xlo + w * copies, d.ylo, d.yhi};
+  p.recirculation.enabled = false;
+  p.neighbor.block_w = block_w;
+  p.neighbor.block_h = block_h;
+  ParticleStore s;
+  s.reserve(d.atoms.size() * copies);
+  const auto n = static_cast<ParticleId>(d.atoms.size());
+  for (int c = 0; c < copies; ++c)
+    for (auto a : d.atoms) {
+      a.id += n * c;
+      a.x += w * c;
+      s.add(a);
+    }
+  return Simulation(p, std::move(s));
+}
+
+}  // namespace silodem::bench
