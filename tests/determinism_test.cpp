@@ -1,0 +1,106 @@
+// Determinism contract: the same binary, config and seed give bit-identical states for any
+// thread count. Each registered ctest case (registered_tests.cmake) sets SILODEM_TEST_THREADS
+// and compares a run at that thread count with a run at 1 thread from the same flowing state.
+#include <gtest/gtest.h>
+#include <omp.h>
+
+#include <cstdlib>
+#include <sstream>
+
+#include "config.hpp"
+#include "lammps_io.hpp"
+#include "scene_builder.hpp"
+#include "state_hash.hpp"
+
+namespace silodem {
+namespace {
+
+/// A small two-orifice silo that flows and recirculates within a few thousand steps: soft
+/// grains (kn 5e4, t_c/dt = 28) allow dt = 2e-4 so that 6000 steps cover 1.2 tau of flow.
+Config flowing_config() {
+  Config c;
+  c.name = "determinism";
+  c.seed = 7;
+  c.silo.width = 28.0;
+  c.silo.fill_height = 10.0;
+  c.silo.small_centre = 7.0;
+  c.silo.small_width = 3.0;
+  c.silo.distance = 10.0;
+  c.silo.large_width = 8.0;
+  c.contact.kn = 5.0e4;
+  c.contact.kt = 2.0 / 7.0 * 5.0e4;
+  c.contact.mu = 0.3;
+  c.contact.dt = 2.0e-4;
+  c.initial.ke_threshold = 1e-4;  // a loosely settled start is enough for this test
+  validate_config(c);
+  return c;
+}
+
+/// The state after 1.5 tau of flow from the settled fill, shared by every run of this process.
+const InitialState& flowing_start() {
+  static const InitialState start = [] {
+    const Config c = flowing_config();
+    InitialState st = make_initial_state(c);
+    Simulation sim(sim_params(c, st.domain), std::move(st.store));
+    sim.setup();
+    for (int k = 0; k < 7500; ++k) sim.step();
+    st.store = sim.store();
+    return st;
+  }();
+  return start;
+}
+
+struct RunResult {
+  std::uint64_t hash = 0;
+  std::string dumps;
+  long exits = 0;
+  std::int64_t rebuilds = 0;
+};
+
+RunResult run_with_threads(int threads, int steps) {
+  omp_set_num_threads(threads);
+  const Config c = flowing_config();
+  const InitialState& st = flowing_start();
+  Simulation sim(sim_params(c, st.domain), st.store);
+  sim.setup();
+  RunResult r;
+  std::ostringstream dumps;
+  for (int k = 1; k <= steps; ++k) {
+    sim.step();
+    r.exits += static_cast<long>(sim.exits().size());
+    if (k % 1000 == 0)
+      write_lammps_dump_frame(dumps, sim.store(), sim.step_count(), 0, c.silo.width, 0, 40, true);
+  }
+  r.hash = state_hash(sim.store(), sim.list(), sim.step_count());
+  r.dumps = dumps.str();
+  r.rebuilds = sim.rebuilds();
+  return r;
+}
+
+int threads_under_test() {
+  const char* v = std::getenv("SILODEM_TEST_THREADS");
+  return v ? std::atoi(v) : 2;
+}
+
+TEST(Determinism, SameBitsAtAnyThreadCount) {
+  const int n = threads_under_test();
+  const RunResult one = run_with_threads(1, 6000);
+  const RunResult many = run_with_threads(n, 6000);
+  // The scene must exercise flow, recirculation and rebuilds, or the test proves little.
+  EXPECT_GE(one.exits, 10) << "no flow: the test scene does not exercise recirculation";
+  EXPECT_GT(one.rebuilds, 3);
+  EXPECT_EQ(hash_hex(one.hash), hash_hex(many.hash)) << "threads=" << n;
+  EXPECT_TRUE(one.dumps == many.dumps) << "dumps differ at threads=" << n;
+  EXPECT_EQ(one.exits, many.exits);
+}
+
+TEST(Determinism, SameRunTwiceSameHash) {
+  const int n = threads_under_test();
+  const RunResult a = run_with_threads(n, 2000);
+  const RunResult b = run_with_threads(n, 2000);
+  EXPECT_EQ(hash_hex(a.hash), hash_hex(b.hash));
+  EXPECT_TRUE(a.dumps == b.dumps);
+}
+
+}  // namespace
+}  // namespace silodem
