@@ -19,6 +19,7 @@ find_package(OpenMP REQUIRED)
 find_package(fmt REQUIRED)
 find_package(toml11 REQUIRED)
 find_package(CLI11 REQUIRED)
+find_package(nlohmann_json REQUIRED)
 find_package(Eigen3 REQUIRED NO_MODULE)
 find_package(HDF5 REQUIRED COMPONENTS C)
 find_path(RANDOM123_INCLUDE_DIR Random123/philox.h REQUIRED)
@@ -43,6 +44,7 @@ add_library(silodem_core STATIC ${SILODEM_CORE_SOURCES})
 target_include_directories(silodem_core PUBLIC ${CMAKE_SOURCE_DIR}/src ${RANDOM123_INCLUDE_DIR}
                                                 ${XXHASH_INCLUDE_DIR} ${HDF5_INCLUDE_DIRS})
 target_link_libraries(silodem_core PUBLIC OpenMP::OpenMP_CXX fmt::fmt toml11::toml11 CLI11::CLI11
+                                          nlohmann_json::nlohmann_json
                                           Eigen3::Eigen ${HDF5_C_LIBRARIES} ${XXHASH_LIBRARY})
 target_compile_definitions(silodem_core PUBLIC SILODEM_VERSION="${PROJECT_VERSION}")
 

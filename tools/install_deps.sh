@@ -4,7 +4,7 @@ set -euo pipefail
 packages=(
   build-essential cmake pkg-config
   libfmt-dev libtoml11-dev libcli11-dev libeigen3-dev libhdf5-dev
-  librandom123-dev libxxhash-dev libgtest-dev libgmock-dev libbenchmark-dev
+  librandom123-dev libxxhash-dev libgtest-dev libgmock-dev libbenchmark-dev nlohmann-json3-dev
   lammps hyperfine
   python3 python3-numpy python3-h5py python3-matplotlib python3-scipy
 )
