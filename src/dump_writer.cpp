@@ -1,0 +1,30 @@
+#include "dump_writer.hpp"
+
+#include <stdexcept>
+
+#include <fmt/format.h>
+
+#include "lammps_io.hpp"
+
+namespace silodem {
+
+DumpWriter::DumpWriter(const std::string& path, Step every, const std::vector<Step>& steps,
+                       bool include_frozen, const Domain& box)
+    : path_(path), every_(every), steps_(steps.begin(), steps.end()),
+      include_frozen_(include_frozen), box_(box) {}
+
+void DumpWriter::maybe_write(const Simulation& sim) {
+  const Step n = sim.step_count();
+  if (!((every_ > 0 && n % every_ == 0) || steps_.count(n))) return;
+  if (!out_.is_open()) {
+    out_.open(path_, std::ios::out | std::ios::app);
+    if (!out_) throw std::runtime_error(fmt::format("cannot write the dump file {}", path_));
+  }
+  write_lammps_dump_frame(out_, sim.store(), n, box_.x_lo, box_.x_hi, box_.y_lo, box_.y_hi,
+                          include_frozen_);
+  out_.flush();
+  if (!out_) throw std::runtime_error(fmt::format("writing the dump file {} failed", path_));
+  ++frames_;
+}
+
+}  // namespace silodem

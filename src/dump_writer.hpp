@@ -1,0 +1,32 @@
+#pragma once
+#include <fstream>
+#include <set>
+#include <string>
+#include <vector>
+
+#include "step_observer.hpp"
+
+namespace silodem {
+
+/// Appends LAMMPS text dump frames (id x y vx vy omegaz) every `every` steps and at `steps`.
+class DumpWriter : public StepObserver {
+ public:
+  DumpWriter(const std::string& path, Step every, const std::vector<Step>& steps,
+             bool include_frozen, const Domain& box);
+  void on_start(const Simulation& sim) override { maybe_write(sim); }
+  void on_step(const Simulation& sim) override { maybe_write(sim); }
+  std::size_t frames() const { return frames_; }
+
+ private:
+  void maybe_write(const Simulation& sim);
+
+  std::ofstream out_;
+  std::string path_;
+  Step every_;
+  std::set<Step> steps_;
+  bool include_frozen_;
+  Domain box_;
+  std::size_t frames_ = 0;
+};
+
+}  // namespace silodem

@@ -1,0 +1,196 @@
+#include "run_command.hpp"
+
+#include <omp.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <chrono>
+#include <csignal>
+#include <cstdio>
+#include <optional>
+
+#include <fmt/format.h>
+
+#include "config.hpp"
+#include "dump_writer.hpp"
+#include "exit_counter.hpp"
+#include "hash_logger.hpp"
+#include "progress_reporter.hpp"
+#include "run_directory.hpp"
+#include "run_driver.hpp"
+#include "run_log.hpp"
+#include "scene_builder.hpp"
+#include "state_hash.hpp"
+
+namespace silodem {
+
+namespace {
+
+/// Set by SIGINT / SIGTERM: the run stops after the current step and writes its summary.
+std::atomic<bool> g_stop{false};
+
+extern "C" void on_signal(int) { g_stop.store(true); }
+
+/// Thrown from the settling progress callback when the user interrupts.
+struct Interrupted {};
+
+/// Names of the orifices in the scene's order (the small one first).
+std::vector<std::string> orifice_names(const Config& c) {
+  std::vector<std::string> n{"small"};
+  if (c.orifices().size() > 1) n.push_back("large");
+  return n;
+}
+
+void log_header(RunLog& log, const RunOptions& o, const Config& c, const RunDirectory& dir) {
+  log.info(fmt::format("silodem {}: {}", SILODEM_VERSION, o.command_line));
+  log.info(fmt::format("run directory: {}", dir.path().string()));
+  log.info(fmt::format("threads: {}", omp_get_max_threads()));
+  std::string holes;
+  for (const Orifice& h : c.orifices())
+    holes += fmt::format("{}[{:g}, {:g}]", holes.empty() ? "" : " ", h.left(), h.right());
+  log.info(fmt::format(
+      "scene: width {:g}, floor y {:g} ({}), orifices {}, mu {:g}, dt {:g}, recirculation {}",
+      c.silo.width, c.silo.floor_y,
+      !c.floor.enabled ? "none"
+                       : (c.floor.model == FloorModel::kParticles ? "frozen particles" : "analytic"),
+      holes, c.contact.mu, c.contact.dt, c.recirculation.enabled ? "on" : "off"));
+  for (const std::string& w : c.warnings) log.warn(w);
+}
+
+/// Sedimentation with progress in the log; nullopt (after logging the error) on failure.
+std::optional<InitialState> settle(RunLog& log, const Config& c, int& code) {
+  log.info(fmt::format("initial: sedimentation of {} grains from a column {:.1f} d high "
+                       "(packing fraction {:g}), orifices plugged",
+                       fill_grain_count(c), fill_column_height(c), c.initial.packing_fraction));
+  using Clock = std::chrono::steady_clock;
+  Clock::time_point last_plain = Clock::now(), last_live = last_plain;
+  auto progress = [&](const SettleReport& r) {
+    if (g_stop.load()) throw Interrupted{};
+    const Clock::time_point now = Clock::now();
+    const std::string text = fmt::format("settling: t {:.2f} tau  KE per grain {:.3e} (until < {:g})",
+                                         r.time, r.ke_per_grain, c.initial.ke_threshold);
+    const auto since = [&](Clock::time_point t) {
+      return std::chrono::duration<double>(now - t).count();
+    };
+    if (c.output.progress_every > 0 && since(last_plain) >= c.output.progress_every) {
+      last_plain = now;
+      if (log.live_enabled())
+        log.file_only(text);
+      else
+        log.info(text);
+    }
+    if (since(last_live) >= 0.25) {
+      last_live = now;
+      log.live(text);
+    }
+  };
+  try {
+    InitialState st = make_initial_state(c, progress);
+    const SettleReport& r = st.settle;
+    log.info(fmt::format("settled: t {:.2f} tau ({} steps at dt {:g}), KE per grain {:.3e} < {:g}; "
+                         "{} grains on {} floor particles; {} plug particles removed, both "
+                         "orifices open",
+                         r.time, r.steps, r.dt, r.ke_per_grain, c.initial.ke_threshold, r.grains,
+                         r.floor, r.plugs));
+    return st;
+  } catch (const Interrupted&) {
+    log.error("interrupted while settling");
+    code = kExitInterrupted;
+  } catch (const SettleError& e) {
+    log.error(e.what());
+    code = kExitSettleError;
+  }
+  return std::nullopt;
+}
+
+int run_with_directory(RunLog& log, const RunOptions& o, const Config& c,
+                       std::optional<InitialState> state, const RunDirectory& dir) {
+  log_header(log, o, c, dir);
+  if (state) {
+    log.info(fmt::format("initial: LAMMPS data file {} (frozen type {})", data_file_path(c),
+                         c.initial.frozen_type));
+  } else {
+    int code = kExitOk;
+    state = settle(log, c, code);
+    if (!state) return code;
+  }
+  const std::size_t n = state->store.size(), grains = state->store.mobile_count();
+  log.info(fmt::format("particles: {} ({} grains, {} frozen); grid x [{:g}, {:g}] y [{:g}, {:g}]",
+                       n, grains, n - grains, state->domain.x_lo, state->domain.x_hi,
+                       state->domain.y_lo, state->domain.y_hi));
+
+  Simulation sim(sim_params(c, state->domain), std::move(state->store));
+  sim.setup();
+  RunDriver driver(sim);
+  const ExitCounter& exits = driver.emplace<ExitCounter>(orifice_names(c));
+  driver.emplace<HashLogger>(log, c.output.hash_every);
+  const DumpWriter* dumps = nullptr;
+  if (c.output.dump_every > 0 || !c.output.dump_steps.empty())
+    dumps = &driver.emplace<DumpWriter>(dir.file(RunDirectory::kDumpFile).string(),
+                                        c.output.dump_every, c.output.dump_steps,
+                                        c.output.dump_frozen, state->domain);
+  driver.emplace<ProgressReporter>(log, exits, c.steps, c.output.progress_every);
+
+  log.info(fmt::format("run: {} steps (t = {:g} tau)", c.steps,
+                       static_cast<double>(c.steps) * c.contact.dt));
+  const RunSummary r = driver.run(c.steps, &g_stop);
+  const double steps = static_cast<double>(r.last_step - r.first_step);
+  log.info(fmt::format("{}: {} steps, t {:.4f} tau, {:.2f} s wall, {:.0f} steps/s, {:.1f} ns per "
+                       "particle-step, {} list rebuilds",
+                       r.stopped_early ? r.stop_reason + " at step " + std::to_string(r.last_step)
+                                       : std::string("done"),
+                       r.last_step - r.first_step, sim.time(), r.wall_seconds,
+                       r.wall_seconds > 0 ? steps / r.wall_seconds : 0.0,
+                       steps > 0 ? r.wall_seconds * 1e9 / (steps * static_cast<double>(n)) : 0.0,
+                       sim.rebuilds()));
+  log.info(fmt::format("exits: {}", exits.text()));
+  if (dumps)
+    log.info(fmt::format("dumps: {} frames in {}", dumps->frames(), RunDirectory::kDumpFile));
+  log.info(fmt::format("final state hash step={} {}", sim.step_count(),
+                       hash_hex(state_hash(sim.store(), sim.list(), sim.step_count()))));
+  return r.stopped_early && g_stop.load() ? kExitInterrupted : kExitOk;
+}
+
+}  // namespace
+
+int run_command(const RunOptions& o) {
+  if (o.threads > 0) omp_set_num_threads(o.threads);
+  RunLog log(isatty(fileno(stdout)) != 0);
+
+  // Everything that can fail on the inputs fails before the run directory exists.
+  Config c;
+  std::optional<InitialState> state;
+  try {
+    c = load_config(o.config_path, o.overrides);
+    if (c.initial.source == InitialSource::kLammpsData)
+      state = make_initial_state(c);
+    else
+      check_sedimentation(c);
+  } catch (const ConfigError& e) {
+    log.error(e.what());
+    return kExitConfigError;
+  } catch (const std::exception& e) {
+    log.error(e.what());
+    return kExitConfigError;
+  }
+  std::optional<RunDirectory> dir;
+  try {
+    dir = RunDirectory::create(c, o.out_dir);
+    dir->write_config(c);
+    log.open(dir->file(RunDirectory::kLogFile).string());
+  } catch (const std::exception& e) {
+    log.error(e.what());
+    return kExitFailure;
+  }
+
+  std::signal(SIGINT, on_signal);
+  std::signal(SIGTERM, on_signal);
+  try {
+    return run_with_directory(log, o, c, std::move(state), *dir);
+  } catch (const std::exception& e) {
+    log.error(e.what());
+    return kExitFailure;
+  }
+}
+
+}  // namespace silodem

@@ -1,0 +1,36 @@
+#include "run_driver.hpp"
+
+#include <chrono>
+
+namespace silodem {
+
+RunSummary RunDriver::run(Step end_step, const std::atomic<bool>* stop) {
+  RunSummary r;
+  r.first_step = sim_.step_count();
+  const auto t0 = std::chrono::steady_clock::now();
+  for (auto& o : observers_) o->on_start(sim_);
+  while (sim_.step_count() < end_step) {
+    if (stop && stop->load(std::memory_order_relaxed)) {
+      r.stopped_early = true;
+      r.stop_reason = "interrupted";
+      break;
+    }
+    sim_.step();
+    bool halt = false;
+    for (auto& o : observers_) {
+      o->on_step(sim_);
+      halt = halt || o->stop_requested();
+    }
+    if (halt) {
+      r.stopped_early = true;
+      r.stop_reason = "stopped by an observer";
+      break;
+    }
+  }
+  for (auto& o : observers_) o->on_end(sim_);
+  r.last_step = sim_.step_count();
+  r.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return r;
+}
+
+}  // namespace silodem

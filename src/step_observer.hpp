@@ -1,0 +1,21 @@
+#pragma once
+#include "simulation.hpp"
+
+namespace silodem {
+
+/// Watches a run step by step (exit counts, hashes, dumps, progress; later jams, probes,
+/// checkpoints and event logs) without being part of the time-stepping loop.
+class StepObserver {
+ public:
+  virtual ~StepObserver() = default;
+  /// Once, after setup, with the state at the first step of the run.
+  virtual void on_start(const Simulation&) {}
+  /// After every step.
+  virtual void on_step(const Simulation& sim) = 0;
+  /// Once, after the last step (also after an interrupt).
+  virtual void on_end(const Simulation&) {}
+  /// True to end the run after the current step (checked after on_step).
+  virtual bool stop_requested() const { return false; }
+};
+
+}  // namespace silodem
