@@ -171,6 +171,9 @@ void check_case(const Case& c) {
         };
         claim(list.owner[row]);
         for (Index k = list.row_begin[row]; k < list.row_begin[row + 1]; ++k) {
+          // The pair kernel writes through pair_owner[k] and partner[k].
+          EXPECT_EQ(list.pair_owner[k], list.owner[row]) << "entry " << k;
+          claim(list.pair_owner[k]);
           claim(list.partner[k]);
           ++pairs_covered;
         }
