@@ -8,15 +8,18 @@ namespace silodem {
 namespace {
 
 /// Entries handled per batch: the batch's scratch arrays stay in L1.
-constexpr int kBatch = 128;
+constexpr int kBatch = 256;
+/// SIMD width the evaluation is padded to (8 doubles: AVX-512; a multiple of narrower ones).
+constexpr int kLanes = 8;
 
 /// Contacts of one batch: indices and results in contiguous arrays so the force law runs
 /// as SIMD.
 struct ContactBatch {
   alignas(64) std::uint8_t touch[kBatch];
-  alignas(64) Index k[kBatch];
-  alignas(64) double hx[kBatch], hy[kBatch];
-  alignas(64) double fx[kBatch], fy[kBatch], ti[kBatch], tj[kBatch];
+  alignas(64) Index k[kBatch + kLanes];
+  alignas(64) double hx[kBatch + kLanes], hy[kBatch + kLanes];
+  alignas(64) double fx[kBatch + kLanes], fy[kBatch + kLanes];
+  alignas(64) double ti[kBatch + kLanes], tj[kBatch + kLanes];
 };
 
 thread_local ContactBatch t_batch;
@@ -51,6 +54,8 @@ int select_contacts(const ParticleStore& s, NeighborList& list, Index k0, Index 
     b.k[nc] = k0 + q;
     nc += touch[q];
   }
+  // Pad to whole SIMD lanes with a copy of the first entry (evaluated, never scattered).
+  for (int c = nc; c < nc + kLanes; ++c) b.k[c] = nc > 0 ? b.k[0] : k0;
   return nc;
 }
 
@@ -70,8 +75,11 @@ void evaluate_contacts(const ParticleStore& s, const NeighborList& list, const H
   const Index* __restrict owner = list.pair_owner.data();
   const double* __restrict hx0 = list.hist_x.data();
   const double* __restrict hy0 = list.hist_y.data();
+  const int padded = (nc + kLanes - 1) / kLanes * kLanes;
+  // Whole lanes only: no scalar remainder loop.
+  if (padded % kLanes != 0) __builtin_unreachable();
 #pragma omp simd
-  for (int c = 0; c < nc; ++c) {
+  for (int c = 0; c < padded; ++c) {
     const Index k = b.k[c];
     const Index i = owner[k], j = partner[k];
     const double dx = x[i] - x[j], dy = y[i] - y[j];
