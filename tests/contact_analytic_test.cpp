@@ -23,7 +23,7 @@ namespace {
 // Entry and exit are interpolated (the gap is linear in time outside contact); a step count
 // alone would be off by up to one step (dt/t_c = 1.6-2.4 %).
 // 0.5 % also separates meff = m/2 from meff = m (e_n 0.9720 vs 0.9606 differ by 1.2 %).
-constexpr double kAnalyticTol = 5e-3;
+constexpr double kAnalyticTol = 5e-3;  // the 0.5 %: 4x the worst-case error derived above
 
 constexpr double kCentreY = 50.0;  // far from the (unused) floor line: no exit bookkeeping
 
