@@ -91,9 +91,8 @@ void BM_Integrate(benchmark::State& state) {
   ParticleStore copy = sim.store();
   const auto& p = sim.params();
   for (auto _ : state) {
-    benchmark::DoNotOptimize(kick_drift(copy, 0.0, p.scene.floor_y));
-#pragma omp parallel
-    gravity_and_kick(copy, p.scene, 0.0, true);
+    // dt = 0 keeps the state fixed; the work is that of a real step's two passes.
+    benchmark::DoNotOptimize(kick_drift(copy, 0.0, p.scene.g, p.scene.floor_y, true));
   }
   per_particle(state, sim);
 }

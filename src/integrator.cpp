@@ -4,7 +4,10 @@
 
 namespace silodem {
 
-DriftReport kick_drift(ParticleStore& s, double dt, double floor_y) {
+namespace {
+
+template <bool PendingKick>
+DriftReport kick_drift_impl(ParticleStore& s, double dt, double g, double floor_y) {
   const long n = static_cast<long>(s.size());
   const double dth = 0.5 * dt;
   double* __restrict x = s.x.data();
@@ -15,6 +18,7 @@ DriftReport kick_drift(ParticleStore& s, double dt, double floor_y) {
   double* __restrict fx = s.fx.data();
   double* __restrict fy = s.fy.data();
   double* __restrict tq = s.torque.data();
+  const double* __restrict m = s.mass.data();
   const double* __restrict im = s.inv_mass.data();
   const double* __restrict ii = s.inv_inertia.data();
   const double* __restrict xb = s.x_build.data();
@@ -24,13 +28,20 @@ DriftReport kick_drift(ParticleStore& s, double dt, double floor_y) {
 #pragma omp parallel for simd schedule(static) reduction(max : dmax) reduction(+ : below)
   for (long i = 0; i < n; ++i) {
     const double dtfm = dth * im[i];
+    const double dtir = dth * ii[i];
+    if constexpr (PendingKick) {
+      vx[i] += dtfm * fx[i];
+      vy[i] += dtfm * fy[i];
+      w[i] += dtir * tq[i];
+    }
     vx[i] += dtfm * fx[i];
     vy[i] += dtfm * fy[i];
     x[i] += dt * vx[i];
     y[i] += dt * vy[i];
-    w[i] += dth * ii[i] * tq[i];
+    w[i] += dtir * tq[i];
     fx[i] = 0.0;
-    fy[i] = 0.0;
+    // Gravity first, as LAMMPS adds it (after the pairs there; the sum differs by round-off).
+    fy[i] = im[i] != 0.0 ? -(m[i] * g) : 0.0;
     tq[i] = 0.0;
     const double ddx = x[i] - xb[i], ddy = y[i] - yb[i];
     const double d2 = ddx * ddx + ddy * ddy;
@@ -38,6 +49,33 @@ DriftReport kick_drift(ParticleStore& s, double dt, double floor_y) {
     below += y[i] < floor_y ? 1 : 0;
   }
   return {dmax, below};
+}
+
+}  // namespace
+
+DriftReport kick_drift(ParticleStore& s, double dt, double g, double floor_y, bool pending_kick) {
+  return pending_kick ? kick_drift_impl<true>(s, dt, g, floor_y)
+                      : kick_drift_impl<false>(s, dt, g, floor_y);
+}
+
+void second_kick(ParticleStore& s, double dt) {
+  const long n = static_cast<long>(s.size());
+  const double dth = 0.5 * dt;
+  double* __restrict vx = s.vx.data();
+  double* __restrict vy = s.vy.data();
+  double* __restrict w = s.omega.data();
+  const double* __restrict fx = s.fx.data();
+  const double* __restrict fy = s.fy.data();
+  const double* __restrict tq = s.torque.data();
+  const double* __restrict im = s.inv_mass.data();
+  const double* __restrict ii = s.inv_inertia.data();
+#pragma omp for simd schedule(static)
+  for (long i = 0; i < n; ++i) {
+    const double dtfm = dth * im[i];
+    vx[i] += dtfm * fx[i];
+    vy[i] += dtfm * fy[i];
+    w[i] += dth * ii[i] * tq[i];
+  }
 }
 
 namespace {
@@ -72,35 +110,6 @@ void flat_wall_forces(ParticleStore& s, const SceneGeometry& scene, const HookeP
     flat_walls<true>(s, scene, p, wall_candidates, floor_candidates);
   else
     flat_walls<false>(s, scene, p, wall_candidates, floor_candidates);
-}
-
-void gravity_and_kick(ParticleStore& s, const SceneGeometry& scene, double dt, bool kick) {
-  const long n = static_cast<long>(s.size());
-  const double dth = 0.5 * dt;
-  const double g = scene.gravity ? scene.g : 0.0;
-  double* __restrict vx = s.vx.data();
-  double* __restrict vy = s.vy.data();
-  double* __restrict w = s.omega.data();
-  const double* __restrict fx = s.fx.data();
-  double* __restrict fy = s.fy.data();
-  const double* __restrict tq = s.torque.data();
-  const double* __restrict m = s.mass.data();
-  const double* __restrict im = s.inv_mass.data();
-  const double* __restrict ii = s.inv_inertia.data();
-  if (!kick) {
-#pragma omp for simd schedule(static)
-    for (long i = 0; i < n; ++i) fy[i] -= im[i] != 0.0 ? m[i] * g : 0.0;
-    return;
-  }
-#pragma omp for simd schedule(static) nowait
-  for (long i = 0; i < n; ++i) {
-    // Frozen particles (1/m = 0) feel no gravity and do not move (LAMMPS fix freeze).
-    fy[i] -= im[i] != 0.0 ? m[i] * g : 0.0;
-    const double dtfm = dth * im[i];
-    vx[i] += dtfm * fx[i];
-    vy[i] += dtfm * fy[i];
-    w[i] += dth * ii[i] * tq[i];
-  }
 }
 
 }  // namespace silodem

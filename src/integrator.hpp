@@ -15,8 +15,15 @@ struct DriftReport {
 };
 
 /// First half of velocity Verlet (nve/sphere): v += dt/2 f/m, x += dt v, w += dt/2 t/I;
-/// then zero f and t for the next accumulation. Frozen particles have 1/m = 1/I = 0.
-DriftReport kick_drift(ParticleStore& s, double dt, double floor_y);
+/// then reset f to gravity (f_y = -m g for mobile grains) and t to 0 for the next
+/// accumulation. With `pending_kick`, the previous step's second half-kick (same f) is
+/// applied first, in the same pass and with the same arithmetic as a separate pass.
+/// Frozen particles have 1/m = 1/I = 0.
+DriftReport kick_drift(ParticleStore& s, double dt, double g, double floor_y, bool pending_kick);
+
+/// The second half-kick v += dt/2 f/m, w += dt/2 t/I on its own (to make the end-of-step
+/// state visible). Team function.
+void second_kick(ParticleStore& s, double dt);
 
 /// Side walls and analytic floor for the candidate grains (those that can touch them before
 /// the next list build). Team function: call from every thread of a parallel region.
@@ -24,8 +31,5 @@ void flat_wall_forces(ParticleStore& s, const SceneGeometry& scene, const HookeP
                       std::span<const Index> wall_candidates,
                       std::span<const Index> floor_candidates, bool update_history);
 
-/// Gravity on every mobile grain, then, if `kick`, v += dt/2 f/m, w += dt/2 t/I.
-/// Team function.
-void gravity_and_kick(ParticleStore& s, const SceneGeometry& scene, double dt, bool kick);
 
 }  // namespace silodem

@@ -65,6 +65,12 @@ std::vector<Index> NeighborList::row_of_particle(std::size_t n) const {
   return rows;
 }
 
+void NeighborList::refresh_touch() {
+  touch.resize(partner.size());
+  for (std::size_t k = 0; k < partner.size(); ++k)
+    touch[k] = (hist_x[k] != 0.0 || hist_y[k] != 0.0) ? 1 : 0;
+}
+
 std::array<double, 2> NeighborList::history(Index i, Index j) const {
   const auto rows = row_of_particle(owner.size());
   return lookup(*this, rows, i, j);
@@ -114,6 +120,7 @@ void NeighborList::build(const CellGrid& grid, const CellSort& cells, const Part
       ++k;
     });
   }
+  refresh_touch();
 }
 
 }  // namespace silodem

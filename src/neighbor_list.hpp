@@ -1,5 +1,6 @@
 #pragma once
 #include <array>
+#include <cstdint>
 #include <span>
 #include <vector>
 
@@ -21,6 +22,8 @@ class NeighborList {
   std::vector<Index> partner;    // storage index of j
   std::vector<Index> pair_owner; // storage index of i (the row's owner), per entry
   std::vector<double> hist_x, hist_y;
+  // 1 if the entry touched when last evaluated (0 guarantees a zero history).
+  std::vector<std::uint8_t> touch;
   std::vector<Index> block_row_begin;                          // rows of block b
   std::array<std::vector<int>, CellGrid::kNumColours> colour_blocks;  // non-empty blocks
 
@@ -33,6 +36,8 @@ class NeighborList {
   void build(const CellGrid& grid, const CellSort& cells, const ParticleStore& store, double skin,
              const NeighborList& old, std::span<const Index> old_index);
 
+  /// Sets touch from the history (after the history was filled in from outside).
+  void refresh_touch();
   /// History of the pair (i, j) as seen from i, or {0, 0} when the pair is not listed.
   std::array<double, 2> history(Index i, Index j) const;
   /// Row of each storage index (-1 if none).

@@ -36,6 +36,7 @@ int select_contacts(const ParticleStore& s, NeighborList& list, Index k0, Index 
   const Index* __restrict owner = list.pair_owner.data();
   double* __restrict hx = list.hist_x.data();
   double* __restrict hy = list.hist_y.data();
+  std::uint8_t* __restrict was = list.touch.data() + k0;
   std::uint8_t* __restrict touch = b.touch;
   const int n = k1 - k0;
 #pragma omp simd
@@ -45,9 +46,13 @@ int select_contacts(const ParticleStore& s, NeighborList& list, Index k0, Index 
     const double dx = x[i] - x[j], dy = y[i] - y[j];
     const double radsum = rad[i] + rad[j];
     const bool t = dx * dx + dy * dy < radsum * radsum;
+    // Only a pair that touched last time can have a history to zero.
+    if (!t && was[q]) {
+      hx[k] = 0.0;
+      hy[k] = 0.0;
+    }
     touch[q] = t ? 1 : 0;
-    hx[k] = t ? hx[k] : 0.0;
-    hy[k] = t ? hy[k] : 0.0;
+    was[q] = t ? 1 : 0;
   }
   int nc = 0;
   for (int q = 0; q < n; ++q) {

@@ -81,27 +81,42 @@ void Simulation::collect_flat_wall_candidates() {
   }
 }
 
-void Simulation::evaluate_forces(bool update_history, bool kick) {
+void Simulation::evaluate_forces(bool update_history) {
   const HookeParams& p = params_.contact;
 #pragma omp parallel
   {
     accumulate_pair_forces(store_, list_, p, update_history);
     flat_wall_forces(store_, params_.scene, p, wall_candidates_, floor_candidates_,
                      update_history);
-    gravity_and_kick(store_, params_.scene, p.dt, kick);
   }
 }
 
+void Simulation::finish_kick() const {
+  if (!kick_pending_) return;
+#pragma omp parallel
+  second_kick(store_, params_.contact.dt);
+  kick_pending_ = false;
+}
+
+double Simulation::gravity() const {
+  return params_.scene.gravity ? params_.scene.g : 0.0;
+}
+
 void Simulation::setup() {
+  finish_kick();
   rebuild();
-  std::fill(store_.fx.begin(), store_.fx.end(), 0.0);
-  std::fill(store_.fy.begin(), store_.fy.end(), 0.0);
-  std::fill(store_.torque.begin(), store_.torque.end(), 0.0);
-  evaluate_forces(false, false);
+  const double g = gravity();
+  for (std::size_t i = 0; i < store_.size(); ++i) {
+    store_.fx[i] = 0.0;
+    store_.fy[i] = store_.inv_mass[i] != 0.0 ? -(store_.mass[i] * g) : 0.0;
+    store_.torque[i] = 0.0;
+  }
+  evaluate_forces(false);
 }
 
 void Simulation::restore(Step step, const std::vector<std::array<ParticleId, 2>>& pairs,
                          const std::vector<std::array<double, 2>>& history) {
+  kick_pending_ = false;
   step_ = step;
   // The list is a function of the build positions and the storage order: rebuild it there.
   const std::vector<double> x_now = store_.x, y_now = store_.y;
@@ -134,15 +149,19 @@ void Simulation::restore(Step step, const std::vector<std::array<ParticleId, 2>>
           "checkpoint is inconsistent: contact history for pair ({}, {}) has no listed pair", a,
           b));
   }
+  list_.refresh_touch();
 }
 
 void Simulation::step() {
   const HookeParams& p = params_.contact;
-  const DriftReport drift = kick_drift(store_, p.dt, params_.scene.floor_y);
+  const DriftReport drift =
+      kick_drift(store_, p.dt, gravity(), params_.scene.floor_y, kick_pending_);
+  kick_pending_ = false;
   const double half_skin = 0.5 * params_.neighbor.skin;
   if (params_.neighbor.resort == ResortPolicy::kEveryStep || drift.max_disp_sq > half_skin * half_skin)
     rebuild();
-  evaluate_forces(true, true);
+  evaluate_forces(true);
+  kick_pending_ = true;
   ++step_;
   detect_exits_and_recirculate(drift.below_floor);
 }
@@ -164,6 +183,7 @@ void Simulation::detect_exits_and_recirculate(long below_floor) {
 }
 
 double Simulation::kinetic_energy_per_grain() const {
+  finish_kick();
   double ke = 0.0;
   std::size_t n = 0;
   for (std::size_t i = 0; i < store_.size(); ++i) {
@@ -175,6 +195,7 @@ double Simulation::kinetic_energy_per_grain() const {
 }
 
 void Simulation::remove_particles(const std::vector<std::uint8_t>& drop) {
+  finish_kick();
   store_.remove_if(drop);
   list_ = NeighborList{};
   old_list_ = NeighborList{};

@@ -58,8 +58,15 @@ class Simulation {
   void step();
 
   const SimParams& params() const { return params_; }
-  ParticleStore& store() { return store_; }
-  const ParticleStore& store() const { return store_; }
+  /// The state at the end of the last step (applies a deferred second half-kick first).
+  ParticleStore& store() {
+    finish_kick();
+    return store_;
+  }
+  const ParticleStore& store() const {
+    finish_kick();
+    return store_;
+  }
   const NeighborList& list() const { return list_; }
   NeighborList& list() { return list_; }
   const CellGrid& grid() const { return grid_; }
@@ -80,10 +87,16 @@ class Simulation {
  private:
   void detect_exits_and_recirculate(long below_floor);
   void collect_flat_wall_candidates();
-  void evaluate_forces(bool update_history, bool kick);
+  void evaluate_forces(bool update_history);
+  /// Applies the deferred second half-kick, if any (logically const: completes the step).
+  void finish_kick() const;
+  double gravity() const;
 
   SimParams params_;
-  ParticleStore store_;
+  // The second half-kick of a step is deferred into the next step's first pass (same
+  // arithmetic, one pass less) unless someone looks at the state in between.
+  mutable ParticleStore store_;
+  mutable bool kick_pending_ = false;
   CellGrid grid_;
   CellSort cells_;
   NeighborList list_, old_list_;
