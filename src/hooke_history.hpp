@@ -66,8 +66,10 @@ inline ContactResult hooke_history_contact(const HookeParams& p, double dx, doub
   const bool rescale = slide && shrmag2 != 0.0;
   const double ratio = fn / std::sqrt(fs2);
   const double fscale = slide ? (rescale ? ratio : 0.0) : 1.0;
-  const double ax = gtm * vtrx / p.kt;
-  const double ay = gtm * vtry / p.kt;
+  // 1/kt once instead of two divisions per contact (LAMMPS divides; round-off only).
+  const double inv_kt = 1.0 / p.kt;
+  const double ax = gtm * vtrx * inv_kt;
+  const double ay = gtm * vtry * inv_kt;
   sx = rescale ? ratio * (hx + ax) - ax : hx;
   sy = rescale ? ratio * (hy + ay) - ay : hy;
   const double ftx = fsx * fscale, fty = fsy * fscale;

@@ -99,6 +99,7 @@ void NeighborList::build(const CellGrid& grid, const CellSort& cells, const Part
   const std::size_t pairs = static_cast<std::size_t>(row_begin[n]);
   partner.resize(pairs);
   pair_owner.resize(pairs);
+  meff.resize(pairs);
   hist_x.resize(pairs);
   hist_y.resize(pairs);
   // Place, carrying history by pair identity.
@@ -113,6 +114,9 @@ void NeighborList::build(const CellGrid& grid, const CellSort& cells, const Part
       }
       partner[k] = j;
       pair_owner[k] = i;
+      // LAMMPS's effective mass: a frozen partner counts as infinitely heavy.
+      const double mi = store.mass[i], mj = store.mass[j];
+      meff[k] = store.frozen[i] ? mj : (store.frozen[j] ? mi : mi * mj / (mi + mj));
       const auto h = old_index.empty() ? std::array<double, 2>{0.0, 0.0}
                                        : lookup(old, old_row, old_index[i], old_index[j]);
       hist_x[k] = h[0];

@@ -21,6 +21,7 @@ class NeighborList {
   std::vector<Index> row_begin;  // entries of row p are [row_begin[p], row_begin[p + 1])
   std::vector<Index> partner;    // storage index of j
   std::vector<Index> pair_owner; // storage index of i (the row's owner), per entry
+  std::vector<double> meff;      // LAMMPS effective mass of the pair (constant per pair)
   std::vector<double> hist_x, hist_y;
   // 1 if the entry touched when last evaluated (0 guarantees a zero history).
   std::vector<std::uint8_t> touch;

@@ -74,8 +74,7 @@ void evaluate_contacts(const ParticleStore& s, const NeighborList& list, const H
   const double* __restrict vy = s.vy.data();
   const double* __restrict w = s.omega.data();
   const double* __restrict rad = s.radius.data();
-  const double* __restrict m = s.mass.data();
-  const double* __restrict im = s.inv_mass.data();
+  const double* __restrict pair_meff = list.meff.data();
   const Index* __restrict partner = list.partner.data();
   const Index* __restrict owner = list.pair_owner.data();
   const double* __restrict hx0 = list.hist_x.data();
@@ -89,9 +88,8 @@ void evaluate_contacts(const ParticleStore& s, const NeighborList& list, const H
     const Index i = owner[k], j = partner[k];
     const double dx = x[i] - x[j], dy = y[i] - y[j];
     const double rsq = dx * dx + dy * dy;
-    const double Ri = rad[i], Rj = rad[j], mi = m[i], mj = m[j];
-    // LAMMPS's effective mass: a frozen partner counts as infinitely heavy.
-    const double meff = im[i] == 0.0 ? mj : (im[j] == 0.0 ? mi : mi * mj / (mi + mj));
+    const double Ri = rad[i], Rj = rad[j];
+    const double meff = pair_meff[k];
     double hx = hx0[k], hy = hy0[k];
     const ContactResult r = hooke_history_contact<UpdateHistory>(
         p, dx, dy, rsq, Ri + Rj, vx[i] - vx[j], vy[i] - vy[j], Ri * w[i] + Rj * w[j], meff, hx, hy);
