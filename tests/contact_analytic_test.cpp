@@ -95,11 +95,11 @@ void check_pair(double d1, double d2, bool second_frozen) {
     const double m1 = sphere_mass(r1, 1.0), m2 = sphere_mass(r2, 1.0);
     const double meff = second_frozen ? m1 : m1 * m2 / (m1 + m2);
     Simulation sim(p, std::move(s));
+    // store() after every step: it completes the step (the deferred second half-kick).
     auto at = [&](ParticleId id) { return sim.store().index_of_id()[id]; };
-    const auto& st = sim.store();
     const Collision c = run_collision(
-        sim, [&] { return st.x[at(1)] - st.x[at(0)] - (r1 + r2); },
-        [&] { return st.vx[at(0)] - st.vx[at(1)]; });
+        sim, [&] { return sim.store().x[at(1)] - sim.store().x[at(0)] - (r1 + r2); },
+        [&] { return sim.store().vx[at(0)] - sim.store().vx[at(1)]; });
     const double tc = contact_time(p.contact, meff), en = restitution(p.contact, meff);
     std::printf("pair d %.2f/%.2f%s v %-5g: t_c %.6e (analytic %.6e, rel %.1e; steps*dt rel %.1e)"
                 "  e %.6f (analytic %.6f, rel %.1e)\n",
@@ -133,11 +133,10 @@ TEST(ContactAnalytic, GrainWallHeadOn) {
       else
         s.add({.id = 0, .x = R + gap0, .y = kCentreY, .vx = -v, .radius = R});
       Simulation sim(p, std::move(s));
-      const auto& st = sim.store();
       // Touching is contact for walls; the gap crossing zero is the same instant either way.
       const Collision c = run_collision(
-          sim, [&] { return high_wall ? kWidth - st.x[0] - R : st.x[0] - R; },
-          [&] { return high_wall ? st.vx[0] : -st.vx[0]; });
+          sim, [&] { return high_wall ? kWidth - sim.store().x[0] - R : sim.store().x[0] - R; },
+          [&] { return high_wall ? sim.store().vx[0] : -sim.store().vx[0]; });
       const double meff = sphere_mass(R, 1.0);
       const double tc = contact_time(p.contact, meff), en = restitution(p.contact, meff);
       std::printf("wall %s v %-5g: t_c %.6e (analytic %.6e, rel %.1e; steps*dt rel %.1e)"
@@ -172,7 +171,6 @@ TEST(ContactAnalytic, SlidingGrainEndsRollingAtFiveSevenths) {
   s.add({.id = 0, .x = 10.0, .y = y0, .vx = v0, .radius = R});
   Simulation sim(p, std::move(s));
   sim.setup();
-  const auto& st = sim.store();
   // Slip decays at mu g (1 + m R^2 / I) = 3.5 mu g.
   const double t_stick = v0 / (3.5 * mu * g);
   const auto n_stick = static_cast<long>(t_stick / p.contact.dt);
@@ -180,9 +178,11 @@ TEST(ContactAnalytic, SlidingGrainEndsRollingAtFiveSevenths) {
   double vx_half = 0;
   for (long n = 0; n < n_stick + n_stick / 2; ++n) {
     sim.step();
+    const auto& st = sim.store();  // after the step: completes its deferred half-kick
     if (n + 1 == n_stick / 2) vx_half = st.vx[0];
     if (t_stopped < 0 && st.vx[0] + R * st.omega[0] <= 0.0) t_stopped = sim.time();
   }
+  const auto& st = sim.store();
   const double ratio = st.vx[0] / v0;
   const double rolling = -R * st.omega[0] / st.vx[0];
   const double decel = (v0 - vx_half) / (0.5 * n_stick * p.contact.dt);

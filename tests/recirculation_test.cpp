@@ -70,8 +70,7 @@ TEST(Recirculation, GrainCountConstantAndReinsertedGrainsDoNotOverlap) {
   std::size_t n_grains = 0;
   Simulation sim(p, silo_store(p, &n_grains));
   sim.setup();
-  const ParticleStore& s = sim.store();
-  const std::size_t n_total = s.size(), n_mobile = s.mobile_count();
+  const std::size_t n_total = sim.store().size(), n_mobile = sim.store().mobile_count();
   ASSERT_EQ(n_mobile, n_grains);
   const double lift = p.recirculation.lift;
 
@@ -81,15 +80,20 @@ TEST(Recirculation, GrainCountConstantAndReinsertedGrainsDoNotOverlap) {
   int exits_by_orifice[2] = {0, 0};
   double worst_overlap = -1e300;
   std::set<ParticleId> exited_not_back;
-  std::vector<double> x_prev(static_cast<std::size_t>(s.max_id() + 1)),
+  std::vector<double> x_prev(static_cast<std::size_t>(sim.store().max_id() + 1)),
       y_prev(x_prev.size());
   long n = 0;
   for (; n < kMaxSteps && (exits < kWantExits || reinsertions < kWantExits); ++n) {
-    for (std::size_t i = 0; i < s.size(); ++i) {
-      x_prev[s.id[i]] = s.x[i];
-      y_prev[s.id[i]] = s.y[i];
+    {
+      const ParticleStore& s = sim.store();
+      for (std::size_t i = 0; i < s.size(); ++i) {
+        x_prev[s.id[i]] = s.x[i];
+        y_prev[s.id[i]] = s.y[i];
+      }
     }
     sim.step();
+    // Fetched after the step: store() completes the step (its deferred second half-kick).
+    const ParticleStore& s = sim.store();
     // The grain count never changes.
     ASSERT_EQ(s.size(), n_total) << "step " << sim.step_count();
     ASSERT_EQ(s.mobile_count(), n_mobile) << "step " << sim.step_count();
