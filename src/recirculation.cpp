@@ -41,7 +41,8 @@ std::vector<ParticleId> Recirculator::apply(ParticleStore& s, NeighborList& list
                                             const SceneGeometry& scene,
                                             const RecirculationParams& p) const {
   std::vector<ParticleId> placed;
-  if (!p.enabled) return placed;
+  // Without a floor nothing leaves through an orifice: nothing to put back.
+  if (!p.enabled || !scene.floor) return placed;
   const double taken_below = scene.floor_y - p.depth;
   std::vector<std::pair<ParticleId, Index>> due;
   for (std::size_t i = 0; i < s.size(); ++i)

@@ -59,6 +59,8 @@ class Simulation {
 
   const SimParams& params() const { return params_; }
   /// The state at the end of the last step (applies a deferred second half-kick first).
+  /// Call it again after every step(): a reference kept across step() sees velocities
+  /// without that step's second half-kick.
   ParticleStore& store() {
     finish_kick();
     return store_;
