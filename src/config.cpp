@@ -137,6 +137,13 @@ void visit_keys(C& c, F&& f) {
   f("output", "dump_frozen", c.output.dump_frozen);
   f("output", "hash_every", c.output.hash_every);
   f("output", "progress_every", c.output.progress_every);
+  f("jam", "t_quiet", c.jam.t_quiet);
+  f("jam", "all_orifices", c.jam.all_orifices);
+  f("probe", "interval", c.probe.interval);
+  f("probe", "box", c.probe.box);
+  f("probe", "height", c.probe.height);
+  f("checkpoint", "every", c.checkpoint.every);
+  f("checkpoint", "keep", c.checkpoint.keep);
 }
 
 /// One key of the schema.
@@ -864,6 +871,12 @@ void check_output(const Config& c, const Origins& o) {
     require(s >= 0, o, "output.dump_steps", show(s), "every step must be an integer >= 0");
   at_least(o, "output.hash_every", c.output.hash_every, 0);
   non_negative(o, "output.progress_every", c.output.progress_every);
+  positive(o, "jam.t_quiet", c.jam.t_quiet);
+  positive(o, "probe.interval", c.probe.interval);
+  positive(o, "probe.box", c.probe.box);
+  positive(o, "probe.height", c.probe.height);
+  non_negative(o, "checkpoint.every", c.checkpoint.every);
+  at_least(o, "checkpoint.keep", c.checkpoint.keep, 1);
 }
 
 /// The smallest contact time of the config and the case it comes from.

@@ -63,6 +63,25 @@ struct OutputConfig {
   double progress_every = 5.0;    // output.progress_every: seconds between progress lines
 };
 
+/// [jam]: the online jam detector.
+struct JamConfig {
+  double t_quiet = 1.0;        // jam.t_quiet (tau): no exit for this long means jammed
+  bool all_orifices = false;   // jam.all_orifices: also track the large orifice
+};
+
+/// [probe]: mean and rms velocity in a box above the small orifice (scene.md).
+struct ProbeConfig {
+  double interval = 0.25;      // probe.interval (tau) between snapshots
+  double box = 10.0;           // probe.box: side of the square box (d)
+  double height = 10.0;        // probe.height: box centre above the floor line (d)
+};
+
+/// [checkpoint]: rolling HDF5 checkpoints.
+struct CheckpointConfig {
+  double every = 10.0;         // checkpoint.every (tau; 0: only at the end and on a signal)
+  int keep = 3;                // checkpoint.keep: rolling checkpoints kept (event ones always)
+};
+
 /// The whole validated configuration of one run.
 struct Config {
   std::string source_path;  // the file it was read from ("" if built in code)
@@ -77,6 +96,9 @@ struct Config {
   RecirculationParams recirculation;  // recirculation.enabled, depth, lift
   NeighborParams neighbor;            // neighbor.skin, block_w, block_h, resort
   OutputConfig output;
+  JamConfig jam;
+  ProbeConfig probe;
+  CheckpointConfig checkpoint;
   std::vector<std::string> warnings;  // non-fatal findings (e.g. a large time step)
 
   /// The orifices in x order (the small one is index 0 of the scene's list).
