@@ -1,5 +1,7 @@
 #include "dump_writer.hpp"
 
+#include <cstdio>
+#include <fstream>
 #include <stdexcept>
 
 #include <fmt/format.h>
@@ -25,6 +27,36 @@ void DumpWriter::maybe_write(const Simulation& sim) {
   out_.flush();
   if (!out_) throw std::runtime_error(fmt::format("writing the dump file {} failed", path_));
   ++frames_;
+}
+
+void truncate_dump_from(const std::string& path, Step step) {
+  std::ifstream in(path);
+  if (!in) return;
+  std::string out, line;
+  bool keep = true;
+  while (std::getline(in, line)) {
+    if (line.rfind("ITEM: TIMESTEP", 0) == 0) {
+      std::string s;
+      if (!std::getline(in, s)) break;
+      try {
+        keep = std::stoll(s) < step;
+      } catch (const std::exception&) {
+        keep = false;  // a partial frame from a kill
+      }
+      if (keep) out += line + "\n" + s + "\n";
+      continue;
+    }
+    if (keep) out += line + "\n";
+  }
+  in.close();
+  const std::string tmp = path + ".tmp";
+  {
+    std::ofstream o(tmp, std::ios::trunc);
+    o << out;
+    if (!o) throw std::runtime_error(fmt::format("cannot write {}", tmp));
+  }
+  if (std::rename(tmp.c_str(), path.c_str()) != 0)
+    throw std::runtime_error(fmt::format("cannot replace {}", path));
 }
 
 }  // namespace silodem

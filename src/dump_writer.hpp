@@ -29,4 +29,8 @@ class DumpWriter : public StepObserver {
   std::size_t frames_ = 0;
 };
 
+/// Drops the frames of a dump file whose step is >= step (a resumed run writes them again);
+/// the file is rewritten atomically. A missing file is left missing.
+void truncate_dump_from(const std::string& path, Step step);
+
 }  // namespace silodem

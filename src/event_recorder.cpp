@@ -21,6 +21,13 @@ EventRecorder::EventRecorder(EventLog& log, const std::string& exits_csv, double
   exits_.open(exits_csv, "step,time,orifice,id,x");
 }
 
+void EventRecorder::on_start(const Simulation& sim) {
+  const Step step = sim.step_count();
+  const std::uint64_t h = state_hash(sim.store(), sim.list(), step);
+  for (std::size_t k = 0; k < exit_hash_.size(); ++k)
+    if (detector_.stats()[k].last_exit_step == step) exit_hash_[k] = h;
+}
+
 void EventRecorder::on_step(const Simulation& sim) {
   const Step step = sim.step_count();
   const double time = sim.time();

@@ -27,6 +27,8 @@ class EventRecorder : public StepObserver, public Stateful {
   void set_checkpoint_pin(CheckpointPin pin) { pin_ = std::move(pin); }
 
   void on_step(const Simulation& sim) override;
+  /// A jam before any exit is backdated to the run's start: remember that state's hash.
+  void on_start(const Simulation& sim) override;
 
   const JamDetector& detector() const { return detector_; }
   /// Exits of every scene orifice since the run started.

@@ -1,6 +1,7 @@
 #include "lammps_io.hpp"
 
 #include <algorithm>
+#include <cstdio>
 #include <fstream>
 #include <numeric>
 #include <sstream>
@@ -139,6 +140,34 @@ LammpsData read_lammps_data(const std::string& path, int frozen_type) {
     fail(path, line, fmt::format("Velocities section has {} rows for {} atoms", velocities,
                                  d.atoms.size()));
   return d;
+}
+
+void write_lammps_data(const std::string& path, const ParticleStore& s, double xlo, double xhi,
+                       double ylo, double yhi, int frozen_type, const std::string& title) {
+  std::vector<Index> by_id(s.size());
+  std::iota(by_id.begin(), by_id.end(), Index{0});
+  std::sort(by_id.begin(), by_id.end(), [&](Index a, Index b) { return s.id[a] < s.id[b]; });
+  fmt::memory_buffer b;
+  auto out = std::back_inserter(b);
+  fmt::format_to(out, "{}\n\n{} atoms\n{} atom types\n\n{:.17g} {:.17g} xlo xhi\n"
+                      "{:.17g} {:.17g} ylo yhi\n-0.5 0.5 zlo zhi\n\nAtoms # sphere\n\n",
+                 title, s.size(), std::max(frozen_type, 1), xlo, xhi, ylo, yhi);
+  for (Index i : by_id) {
+    const double density = s.mass[i] / sphere_mass(s.radius[i], 1.0);
+    fmt::format_to(out, "{} {} {:.17g} {:.17g} {:.17g} {:.17g} 0 0 0 0\n", s.id[i],
+                   s.frozen[i] ? frozen_type : 1, 2.0 * s.radius[i], density, s.x[i], s.y[i]);
+  }
+  fmt::format_to(out, "\nVelocities\n\n");
+  for (Index i : by_id)
+    fmt::format_to(out, "{} {:.17g} {:.17g} 0 0 0 {:.17g}\n", s.id[i], s.vx[i], s.vy[i], s.omega[i]);
+  const std::string tmp = path + ".tmp";
+  {
+    std::ofstream f(tmp, std::ios::trunc);
+    f.write(b.data(), static_cast<std::streamsize>(b.size()));
+    if (!f) throw std::runtime_error(fmt::format("{}: cannot write LAMMPS data file", tmp));
+  }
+  if (std::rename(tmp.c_str(), path.c_str()) != 0)
+    throw std::runtime_error(fmt::format("{}: cannot write LAMMPS data file", path));
 }
 
 std::vector<DumpFrame> read_lammps_dump(const std::string& path) {

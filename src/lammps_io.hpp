@@ -20,6 +20,12 @@ struct LammpsData {
 /// naming the file and line on malformed input.
 LammpsData read_lammps_data(const std::string& path, int frozen_type);
 
+/// Writes a LAMMPS data file (atom_style sphere, full precision) that read_lammps_data and
+/// LAMMPS's read_data accept: grains are type 1, frozen particles frozen_type. Atomic (temp
+/// file and rename).
+void write_lammps_data(const std::string& path, const ParticleStore& s, double xlo, double xhi,
+                       double ylo, double yhi, int frozen_type, const std::string& title);
+
 /// One frame of a LAMMPS text dump with columns id x y vx vy omegaz.
 struct DumpFrame {
   Step step = 0;

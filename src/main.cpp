@@ -1,8 +1,10 @@
-// silodem command line: `silodem run CONFIG [--set key=value]... [--out DIR] [--threads N]`.
+// silodem command line: run CONFIG [--set key=value]... | resume RUN_DIR | replay RUN_DIR --event K.
 #include <string>
 
 #include <CLI/CLI.hpp>
 
+#include "replay_command.hpp"
+#include "resume_command.hpp"
 #include "run_command.hpp"
 
 int main(int argc, char** argv) {
@@ -21,10 +23,35 @@ int main(int argc, char** argv) {
       ->type_name("DIR");
   run_cmd->add_option("--threads", run.threads, "OpenMP threads (default: OMP_NUM_THREADS)")
       ->check(CLI::PositiveNumber);
-  // `resume RUN_DIR` and `replay RUN_DIR --event K` are added here by later issues.
+
+  ResumeOptions resume;
+  CLI::App* resume_cmd = app.add_subcommand("resume", "continue a run from its newest valid checkpoint");
+  resume_cmd->add_option("run_dir", resume.run_dir, "run directory")->required();
+  resume_cmd->add_option("--threads", resume.threads, "OpenMP threads (default: OMP_NUM_THREADS)")
+      ->check(CLI::PositiveNumber);
+
+  ReplayOptions replay;
+  CLI::App* replay_cmd =
+      app.add_subcommand("replay", "re-simulate a logged event bit for bit with dense output");
+  replay_cmd->add_option("run_dir", replay.run_dir, "run directory")->required();
+  replay_cmd->add_option("--event", replay.event, "event number K (its \"seq\" in events.jsonl)")
+      ->required()
+      ->check(CLI::NonNegativeNumber);
+  replay_cmd->add_option("--before", replay.before, "dense output from T tau before the event")
+      ->check(CLI::NonNegativeNumber);
+  replay_cmd->add_option("--after", replay.after, "dense output until T tau after the event")
+      ->check(CLI::NonNegativeNumber);
+  replay_cmd->add_option("--every", replay.every, "frame interval (tau), default 0.01")
+      ->check(CLI::PositiveNumber);
+  replay_cmd->add_option("--threads", replay.threads, "OpenMP threads")->check(CLI::PositiveNumber);
+  replay_cmd->add_option("--out", replay.out, "output folder (default RUN_DIR/replay-K)");
 
   CLI11_PARSE(app, argc, argv);
-  for (int k = 0; k < argc; ++k) run.command_line += (k ? " " : "") + std::string(argv[k]);
+  std::string line;
+  for (int k = 0; k < argc; ++k) line += (k ? " " : "") + std::string(argv[k]);
+  run.command_line = resume.command_line = replay.command_line = line;
   if (run_cmd->parsed()) return run_command(run);
+  if (resume_cmd->parsed()) return resume_command(resume);
+  if (replay_cmd->parsed()) return replay_command(replay);
   return kExitFailure;
 }

@@ -7,6 +7,7 @@
 #include <chrono>
 #include <csignal>
 #include <cstdio>
+#include <filesystem>
 #include <optional>
 
 #include <fmt/format.h>
@@ -18,7 +19,10 @@
 #include "progress_reporter.hpp"
 #include "run_directory.hpp"
 #include "run_driver.hpp"
+#include "lammps_io.hpp"
 #include "run_log.hpp"
+#include "run_records.hpp"
+#include "jam_summary.hpp"
 #include "scene_builder.hpp"
 #include "state_hash.hpp"
 
@@ -33,13 +37,6 @@ extern "C" void on_signal(int) { g_stop.store(true); }
 
 /// Thrown from the settling progress callback when the user interrupts.
 struct Interrupted {};
-
-/// Names of the orifices in the scene's order (the small one first).
-std::vector<std::string> orifice_names(const Config& c) {
-  std::vector<std::string> n{"small"};
-  if (c.orifices().size() > 1) n.push_back("large");
-  return n;
-}
 
 void log_header(RunLog& log, const RunOptions& o, const Config& c, const RunDirectory& dir) {
   log.info(fmt::format("silodem {}: {}", SILODEM_VERSION, o.command_line));
@@ -119,20 +116,52 @@ int run_with_directory(RunLog& log, const RunOptions& o, const Config& c,
                        n, grains, n - grains, state->domain.x_lo, state->domain.x_hi,
                        state->domain.y_lo, state->domain.y_hi));
 
+  // The settled packing, reusable as initial.source = "lammps_data" (e.g. for a sweep).
+  if (c.initial.source == InitialSource::kSedimentation)
+    write_lammps_data(dir.file("initial.data").string(), state->store, state->domain.x_lo,
+                      state->domain.x_hi, state->domain.y_lo, state->domain.y_hi, 2,
+                      fmt::format("silodem {}: settled packing of run {} (seed {})",
+                                  SILODEM_VERSION, c.name, c.seed));
   Simulation sim(sim_params(c, state->domain), std::move(state->store));
   sim.setup();
+  RunRecords records(c, dir, to_toml(c));
+  return drive_run(log, c, dir, state->domain, sim, records, nullptr);
+}
+
+}  // namespace
+
+int drive_run(RunLog& log, const Config& c, const RunDirectory& dir, const Domain& domain,
+              Simulation& sim, RunRecords& records, const CheckpointData* resumed) {
+  const std::size_t n = sim.store().size();
   RunDriver driver(sim);
   const ExitCounter& exits = driver.emplace<ExitCounter>(orifice_names(c));
+  if (resumed) records.resume_from(*resumed);
+  records.add_recorders(driver, sim);
   driver.emplace<HashLogger>(log, c.output.hash_every);
   const DumpWriter* dumps = nullptr;
   if (c.output.dump_every > 0 || !c.output.dump_steps.empty())
     dumps = &driver.emplace<DumpWriter>(dir.file(RunDirectory::kDumpFile).string(),
                                         c.output.dump_every, c.output.dump_steps,
-                                        c.output.dump_frozen, state->domain);
+                                        c.output.dump_frozen, domain);
+  records.add_checkpointer(driver);
+  if (resumed) load_observer_states(*resumed, {records.recorder(), records.probe()});
   driver.emplace<ProgressReporter>(log, exits, c.steps, c.output.progress_every);
 
-  log.info(fmt::format("run: {} steps (t = {:g} tau)", c.steps,
-                       static_cast<double>(c.steps) * c.contact.dt));
+  const std::string hash0 = hash_hex(state_hash(sim.store(), sim.list(), sim.step_count()));
+  nlohmann::json start{{"step", sim.step_count()},
+                       {"time", sim.time()},
+                       {"logged_step", sim.step_count()},
+                       {"config_hash", hash_hex(RunRecords::config_hash(to_toml(c)))},
+                       {"seed", c.seed},
+                       {"threads", omp_get_max_threads()},
+                       {"version", SILODEM_VERSION},
+                       {"hash", hash0}};
+  if (resumed) start["checkpoint"] = std::filesystem::path(resumed->source).filename().string();
+  records.events().write(resumed ? "resume" : "run_start", start);
+
+  log.info(fmt::format("run: {} steps (t = {:g} tau){}", c.steps,
+                       static_cast<double>(c.steps) * c.contact.dt,
+                       resumed ? fmt::format(", resuming at step {}", sim.step_count()) : ""));
   const RunSummary r = driver.run(c.steps, &g_stop);
   const double steps = static_cast<double>(r.last_step - r.first_step);
   log.info(fmt::format("{}: {} steps, t {:.4f} tau, {:.2f} s wall, {:.0f} steps/s, {:.1f} ns per "
@@ -146,12 +175,26 @@ int run_with_directory(RunLog& log, const RunOptions& o, const Config& c,
   log.info(fmt::format("exits: {}", exits.text()));
   if (dumps)
     log.info(fmt::format("dumps: {} frames in {}", dumps->frames(), RunDirectory::kDumpFile));
-  log.info(fmt::format("final state hash step={} {}", sim.step_count(),
-                       hash_hex(state_hash(sim.store(), sim.list(), sim.step_count()))));
-  return r.stopped_early && g_stop.load() ? kExitInterrupted : kExitOk;
+  const bool interrupted = r.stopped_early && g_stop.load();
+  const nlohmann::json summary = records.write_summary(sim, interrupted);
+  for (const std::string& line : summary_lines(summary)) log.info(line);
+  const std::string hash = hash_hex(state_hash(sim.store(), sim.list(), sim.step_count()));
+  log.info(fmt::format("final state hash step={} {}", sim.step_count(), hash));
+  records.events().write("run_end", {{"step", sim.step_count()},
+                                     {"time", sim.time()},
+                                     {"logged_step", sim.step_count()},
+                                     {"interrupted", interrupted},
+                                     {"hash", hash}});
+  if (interrupted)
+    log.info(fmt::format("interrupted: checkpoint written; continue with: silodem resume {}",
+                         dir.path().string()));
+  return interrupted ? kExitInterrupted : kExitOk;
 }
 
-}  // namespace
+void install_stop_signals() {
+  std::signal(SIGINT, on_signal);
+  std::signal(SIGTERM, on_signal);
+}
 
 int run_command(const RunOptions& o) {
   if (o.threads > 0) omp_set_num_threads(o.threads);
@@ -183,8 +226,7 @@ int run_command(const RunOptions& o) {
     return kExitFailure;
   }
 
-  std::signal(SIGINT, on_signal);
-  std::signal(SIGTERM, on_signal);
+  install_stop_signals();
   try {
     return run_with_directory(log, o, c, std::move(state), *dir);
   } catch (const std::exception& e) {

@@ -22,6 +22,22 @@ enum ExitCode : int {
   kExitInterrupted = 130,
 };
 
+class RunLog;
+class RunDirectory;
+class RunRecords;
+class Simulation;
+struct CheckpointData;
+struct Config;
+struct Domain;
+
+/// The run loop with every standard observer, from a set-up (or, with `resumed`, restored)
+/// simulation to run.steps; logs, records and summarises. Returns the process exit code.
+int drive_run(RunLog& log, const Config& c, const RunDirectory& dir, const Domain& domain,
+              Simulation& sim, RunRecords& records, const CheckpointData* resumed);
+
+/// SIGINT and SIGTERM end the run after the current step (checkpoint and summary written).
+void install_stop_signals();
+
 /// `silodem run`: validates everything, creates the run directory, builds the initial state
 /// and runs the loop with the standard observers. Returns the process exit code.
 int run_command(const RunOptions& o);

@@ -34,6 +34,17 @@ std::string safe_name(const std::string& name) {
 
 }  // namespace
 
+RunDirectory RunDirectory::open(const std::string& path) {
+  const fs::path p(path);
+  std::error_code ec;
+  if (!fs::is_directory(p, ec))
+    throw std::runtime_error(fmt::format("{}: not a directory (expected a run directory)", path));
+  if (!fs::exists(p / kConfigFile, ec))
+    throw std::runtime_error(
+        fmt::format("{}: not a run directory (no {} in it)", path, kConfigFile));
+  return RunDirectory(p);
+}
+
 RunDirectory RunDirectory::create(const Config& c, const std::string& out) {
   std::error_code ec;
   if (!out.empty()) {

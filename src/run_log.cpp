@@ -9,8 +9,8 @@ namespace silodem {
 
 RunLog::RunLog(bool live) : live_(live) {}
 
-void RunLog::open(const std::string& path) {
-  file_.open(path, std::ios::out | std::ios::trunc);
+void RunLog::open(const std::string& path, bool append) {
+  file_.open(path, std::ios::out | (append ? std::ios::app : std::ios::trunc));
   if (!file_) throw std::runtime_error(fmt::format("cannot write the log file {}", path));
 }
 

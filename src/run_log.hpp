@@ -11,8 +11,8 @@ class RunLog {
  public:
   /// Terminal only until open(); `live` enables the \r progress line (stdout is a terminal).
   explicit RunLog(bool live);
-  /// Starts mirroring into the file at path (truncated).
-  void open(const std::string& path);
+  /// Starts mirroring into the file at path (truncated, or appended to for a resumed run).
+  void open(const std::string& path, bool append = false);
   bool is_open() const { return file_.is_open(); }
   bool live_enabled() const { return live_; }
 

@@ -80,14 +80,18 @@ ParticleStore store_of(const std::vector<ParticleStore::Record>& a,
   return s;
 }
 
-/// The store in id order with every contact history and exit flag cleared (a data-file state).
-ParticleStore canonical(const ParticleStore& in) {
-  std::vector<Index> perm(in.size());
+/// The store in id order with every contact history, force and exit flag cleared (as a data
+/// file would give it; permuted, not rebuilt, so masses keep their bits).
+ParticleStore canonical(ParticleStore s) {
+  std::vector<Index> perm(s.size());
   std::iota(perm.begin(), perm.end(), Index{0});
-  std::sort(perm.begin(), perm.end(), [&](Index a, Index b) { return in.id[a] < in.id[b]; });
-  ParticleStore s;
-  s.reserve(in.size());
-  for (Index i : perm) s.add(in.record(i));
+  std::sort(perm.begin(), perm.end(), [&](Index a, Index b) { return s.id[a] < s.id[b]; });
+  s.reorder(perm);
+  for (auto* v : {&s.fx, &s.fy, &s.torque, &s.wall_sx, &s.wall_sy, &s.floor_sx, &s.floor_sy})
+    std::fill(v->begin(), v->end(), 0.0);
+  std::fill(s.exited.begin(), s.exited.end(), 0);
+  s.x_build = s.x;
+  s.y_build = s.y;
   return s;
 }
 
@@ -96,7 +100,7 @@ InitialState from_lammps_data(const Config& c) {
   InitialState st;
   st.store.reserve(d.atoms.size());
   for (const auto& a : d.atoms) st.store.add(a);
-  st.store = canonical(st.store);
+  st.store = canonical(std::move(st.store));
   st.domain = {d.xlo, d.xhi, d.ylo, d.yhi};
   return st;
 }
