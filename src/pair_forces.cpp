@@ -1,5 +1,7 @@
 #include "pair_forces.hpp"
 
+#include <immintrin.h>
+
 #include <algorithm>
 #include <cstdint>
 
@@ -55,7 +57,19 @@ int select_contacts(const ParticleStore& s, NeighborList& list, Index k0, Index 
     was[q] = t ? 1 : 0;
   }
   int nc = 0;
-  for (int q = 0; q < n; ++q) {
+  int q = 0;
+#if defined(__AVX512F__) && defined(__AVX512BW__) && defined(__AVX512VL__)
+  // Compact 16 entries per instruction (vpcompressd); same result as the loop below.
+  const __m512i lane = _mm512_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15);
+  for (; q + 16 <= n; q += 16) {
+    const __m128i t = _mm_loadu_si128(reinterpret_cast<const __m128i*>(touch + q));
+    const __mmask16 mask = _mm_cmpneq_epi8_mask(t, _mm_setzero_si128());
+    const __m512i idx = _mm512_add_epi32(_mm512_set1_epi32(k0 + q), lane);
+    _mm512_mask_compressstoreu_epi32(b.k + nc, mask, idx);
+    nc += __builtin_popcount(mask);
+  }
+#endif
+  for (; q < n; ++q) {
     b.k[nc] = k0 + q;
     nc += touch[q];
   }
