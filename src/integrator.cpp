@@ -1,14 +1,19 @@
 #include "integrator.hpp"
 
+#include <omp.h>
+
+#include <algorithm>
+
 #include "wall_forces.hpp"
 
 namespace silodem {
 
 namespace {
 
+/// Kick-drift of particles [lo, hi); returns that range's report.
 template <bool PendingKick>
-DriftReport kick_drift_impl(ParticleStore& s, double dt, double g, double floor_y) {
-  const long n = static_cast<long>(s.size());
+DriftReport kick_drift_range(ParticleStore& s, double dt, double g, double floor_y, long lo,
+                             long hi) {
   const double dth = 0.5 * dt;
   double* __restrict x = s.x.data();
   double* __restrict y = s.y.data();
@@ -25,8 +30,8 @@ DriftReport kick_drift_impl(ParticleStore& s, double dt, double g, double floor_
   const double* __restrict yb = s.y_build.data();
   double dmax = 0.0;
   long below = 0;
-#pragma omp parallel for simd schedule(static) reduction(max : dmax) reduction(+ : below)
-  for (long i = 0; i < n; ++i) {
+#pragma omp simd reduction(max : dmax) reduction(+ : below)
+  for (long i = lo; i < hi; ++i) {
     const double dtfm = dth * im[i];
     const double dtir = dth * ii[i];
     if constexpr (PendingKick) {
@@ -51,11 +56,38 @@ DriftReport kick_drift_impl(ParticleStore& s, double dt, double g, double floor_
   return {dmax, below};
 }
 
+
+DriftReport kick_drift_share(ParticleStore& s, double dt, double g, double floor_y,
+                             bool pending_kick) {
+  // Static share of this thread (the results do not depend on the split).
+  const long n = static_cast<long>(s.size());
+  const long t = omp_get_thread_num(), nt = omp_get_num_threads();
+  const long lo = n * t / nt, hi = n * (t + 1) / nt;
+  return pending_kick ? kick_drift_range<true>(s, dt, g, floor_y, lo, hi)
+                      : kick_drift_range<false>(s, dt, g, floor_y, lo, hi);
+}
+
 }  // namespace
 
 DriftReport kick_drift(ParticleStore& s, double dt, double g, double floor_y, bool pending_kick) {
-  return pending_kick ? kick_drift_impl<true>(s, dt, g, floor_y)
-                      : kick_drift_impl<false>(s, dt, g, floor_y);
+  DriftReport r;
+#pragma omp parallel
+  kick_drift_team(s, dt, g, floor_y, pending_kick, r);
+  return r;
+}
+
+void kick_drift_team(ParticleStore& s, double dt, double g, double floor_y, bool pending_kick,
+                     DriftReport& shared_report) {
+#pragma omp single
+  shared_report = DriftReport{};
+  const DriftReport mine = kick_drift_share(s, dt, g, floor_y, pending_kick);
+  // Max and integer sum: the combined value does not depend on the order.
+#pragma omp critical(silodem_drift_report)
+  {
+    shared_report.max_disp_sq = std::max(shared_report.max_disp_sq, mine.max_disp_sq);
+    shared_report.below_floor += mine.below_floor;
+  }
+#pragma omp barrier
 }
 
 void second_kick(ParticleStore& s, double dt) {

@@ -154,13 +154,22 @@ void Simulation::restore(Step step, const std::vector<std::array<ParticleId, 2>>
 
 void Simulation::step() {
   const HookeParams& p = params_.contact;
-  const DriftReport drift =
-      kick_drift(store_, p.dt, gravity(), params_.scene.floor_y, kick_pending_);
-  kick_pending_ = false;
   const double half_skin = 0.5 * params_.neighbor.skin;
-  if (params_.neighbor.resort == ResortPolicy::kEveryStep || drift.max_disp_sq > half_skin * half_skin)
-    rebuild();
-  evaluate_forces(true);
+  const bool every_step = params_.neighbor.resort == ResortPolicy::kEveryStep;
+  const bool pending = kick_pending_;
+  DriftReport drift;
+  // One parallel region per step: kick-drift, (rarely) rebuild, pair and wall forces.
+#pragma omp parallel
+  {
+    kick_drift_team(store_, p.dt, gravity(), params_.scene.floor_y, pending, drift);
+    if (every_step || drift.max_disp_sq > half_skin * half_skin) {
+      // Serial inside the region (nested regions run on one thread): rebuilds are rare.
+#pragma omp single
+      rebuild();
+    }
+    accumulate_pair_forces(store_, list_, p, true);
+    flat_wall_forces(store_, params_.scene, p, wall_candidates_, floor_candidates_, true);
+  }
   kick_pending_ = true;
   ++step_;
   detect_exits_and_recirculate(drift.below_floor);
