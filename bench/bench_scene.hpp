@@ -14,7 +14,10 @@ inline std::string reference_data() {
 
 /// `copies` copies of the reference silo (90 d wide) side by side, each with its two orifices;
 /// ids stay unique. The walls bound the whole row.
-inline Simulation tiled_reference(int copies, int block_w = 2, int block_h = 0) {
+/// With analytic_floor, the frozen floor particles are dropped and the analytic floor (plane at
+/// the particles' top, y = 5.05, with the same orifice edges) takes their place.
+inline Simulation tiled_reference(int copies, int block_w = 2, int block_h = 0,
+                                  double skin = 0.2, bool analytic_floor = false) {
   static const LammpsData d = read_lammps_data(reference_data(), 2);
   SimParams p;
   p.contact.mu = 0.1;
@@ -28,11 +31,19 @@ inline Simulation tiled_reference(int copies, int block_w = 2, int block_h = 0) 
   p.recirculation.enabled = false;
   p.neighbor.block_w = block_w;
   p.neighbor.block_h = block_h;
+  p.neighbor.skin = skin;
+  if (analytic_floor) {
+    p.scene.floor_model = FloorModel::kAnalytic;
+    // The frozen row leaves the particles at |x - c| <= D/2 out: its opening runs from the
+    // last particle's edge, 0.05 d beyond the nominal edge on each side.
+    for (auto& o : p.scene.orifices) o.width += 0.1;
+  }
   ParticleStore s;
   s.reserve(d.atoms.size() * copies);
   const auto n = static_cast<ParticleId>(d.atoms.size());
   for (int c = 0; c < copies; ++c)
     for (auto a : d.atoms) {
+      if (analytic_floor && a.frozen) continue;
       a.id += n * c;
       a.x += w * c;
       s.add(a);
