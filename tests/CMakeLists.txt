@@ -12,8 +12,10 @@ foreach(src ${SILODEM_TEST_SOURCES})
     SILODEM_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
     SILODEM_BINARY="$<TARGET_FILE:silodem>")
   add_dependencies(${name} silodem)
+  # Two properties, not one two-item list: gtest_discover_tests splits a list into items.
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60
-                       PROPERTIES ENVIRONMENT "OMP_NUM_THREADS=2;OMP_WAIT_POLICY=PASSIVE")
+                       PROPERTIES ENVIRONMENT "OMP_NUM_THREADS=2"
+                                  ENVIRONMENT_MODIFICATION "OMP_WAIT_POLICY=set:PASSIVE")
 endforeach()
 
 # Tests registered by hand (e.g. one case per thread count) live in their own file.
