@@ -41,7 +41,7 @@ lammps_ns() {  # ranks -> ns per particle-step
   echo "$out" | awk -v n="$particles" -v s="$steps" '/^Loop time of/{printf "%.3f", $4*1e9/(n*s)}'
 }
 silodem_ns() {  # threads -> ns per particle-step (wall clock)
-  OMP_NUM_THREADS=$1 OMP_PROC_BIND=true "$bin" --steps "$steps" | sed -n 's/.* ns_per_particle_step=\([0-9.]*\).*/\1/p'
+  OMP_NUM_THREADS=$1 "$bin" --steps "$steps" | sed -n 's/.* ns_per_particle_step=\([0-9.]*\).*/\1/p'
 }
 
 echo "machine: $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | xargs), $(nproc) cores; date: $(date -u +%Y-%m-%dT%H:%MZ)"
