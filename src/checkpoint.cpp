@@ -1,5 +1,7 @@
 #include "checkpoint.hpp"
 
+#include "xxh3_stream.hpp"
+
 #include <fcntl.h>
 #include <fmt/format.h>
 #include <sys/stat.h>
@@ -76,34 +78,7 @@ struct H5Type<std::uint8_t> {
   static hid_t file() { return H5T_STD_U8LE; }
 };
 
-/// Streams bytes into an XXH3-64 state.
-class Hasher {
- public:
-  Hasher() : st_(XXH3_createState()) { XXH3_64bits_reset(st_); }
-  ~Hasher() { XXH3_freeState(st_); }
-  Hasher(const Hasher&) = delete;
-  Hasher& operator=(const Hasher&) = delete;
-  void bytes(const void* p, std::size_t n) {
-    if (n) XXH3_64bits_update(st_, p, n);
-  }
-  template <class T>
-  void value(const T& v) {
-    bytes(&v, sizeof(T));
-  }
-  template <class T>
-  void array(const std::vector<T>& v) {
-    value(static_cast<std::uint64_t>(v.size()));
-    bytes(v.data(), v.size() * sizeof(T));
-  }
-  void text(const std::string& s) {
-    value(static_cast<std::uint64_t>(s.size()));
-    bytes(s.data(), s.size());
-  }
-  std::uint64_t digest() const { return XXH3_64bits_digest(st_); }
-
- private:
-  XXH3_state_t* st_;
-};
+using Hasher = Xxh3Stream;
 
 /// Most specific message of the current HDF5 error stack (then clears the stack).
 std::string hdf5_error_text() {

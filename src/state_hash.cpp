@@ -6,43 +6,24 @@
 #include <vector>
 
 #include <fmt/format.h>
-#include <xxhash.h>
+
+#include "xxh3_stream.hpp"
 
 namespace silodem {
 
-namespace {
-
-/// Streams plain values into an XXH3 state.
-class Hasher {
- public:
-  Hasher() : st_(XXH3_createState()) { XXH3_64bits_reset(st_); }
-  ~Hasher() { XXH3_freeState(st_); }
-  Hasher(const Hasher&) = delete;
-  Hasher& operator=(const Hasher&) = delete;
-  template <class T>
-  void add(const T& v) {
-    XXH3_64bits_update(st_, &v, sizeof(T));
-  }
-  std::uint64_t digest() const { return XXH3_64bits_digest(st_); }
-
- private:
-  XXH3_state_t* st_;
-};
-
-}  // namespace
 
 std::uint64_t state_hash(const ParticleStore& s, const NeighborList& list, Step step) {
   std::vector<Index> by_id(s.size());
   std::iota(by_id.begin(), by_id.end(), Index{0});
   std::sort(by_id.begin(), by_id.end(), [&](Index a, Index b) { return s.id[a] < s.id[b]; });
-  Hasher h;
+  Xxh3Stream h;
   for (Index i : by_id) {
-    h.add(s.id[i]);
-    h.add(i);
+    h.value(s.id[i]);
+    h.value(i);
     for (const auto* a : {&s.x, &s.y, &s.vx, &s.vy, &s.omega, &s.wall_sx, &s.wall_sy, &s.floor_sx,
                           &s.floor_sy})
-      h.add((*a)[i]);
-    h.add(s.exited[i]);
+      h.value((*a)[i]);
+    h.value(s.exited[i]);
   }
   // Contact history keyed by ids, oriented from the smaller id.
   std::vector<std::tuple<ParticleId, ParticleId, double, double>> pairs;
@@ -59,12 +40,12 @@ std::uint64_t state_hash(const ParticleStore& s, const NeighborList& list, Step 
   }
   std::sort(pairs.begin(), pairs.end());
   for (const auto& [a, b, hx, hy] : pairs) {
-    h.add(a);
-    h.add(b);
-    h.add(hx);
-    h.add(hy);
+    h.value(a);
+    h.value(b);
+    h.value(hx);
+    h.value(hy);
   }
-  h.add(step);
+  h.value(step);
   return h.digest();
 }
 
