@@ -44,7 +44,7 @@ silodem_ns() {  # threads -> ns per particle-step (wall clock)
   OMP_NUM_THREADS=$1 "$bin" --steps "$steps" | sed -n 's/.* ns_per_particle_step=\([0-9.]*\).*/\1/p'
 }
 
-echo "machine: $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | xargs), $(nproc) cores; date: $(date -u +%Y-%m-%dT%H:%MZ)"
+echo "machine: $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | xargs), $(nproc --all) cores; date: $(date -u +%Y-%m-%dT%H:%MZ)"
 echo "scene: $data ($particles particles), $steps steps, dt 2.5e-5"
 declare -A best
 for r in $(seq 1 "$repeats"); do

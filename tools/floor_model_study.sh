@@ -9,7 +9,7 @@ config="${1:-$root/configs/demo.toml}"
 shift || true
 bin="$root/build/silodem"
 out=$(mktemp -d)
-echo "floor model study of $config ($(date -u +%Y-%m-%dT%H:%MZ), $(nproc) cores, threads ${OMP_NUM_THREADS:-default})"
+echo "floor model study of $config ($(date -u +%Y-%m-%dT%H:%MZ), $(nproc --all) cores, threads ${OMP_NUM_THREADS:-default})"
 for model in particles analytic; do
   "$bin" run "$config" --out "$out/$model" --set "floor.model=\"$model\"" --set output.dump_every=0 "$@" > "$out/$model.log" 2>&1
   perf=$(grep -E "^done: " "$out/$model/log.txt" | sed 's/^done: //')
