@@ -1,5 +1,7 @@
 #include "csv_log.hpp"
 
+#include "atomic_file.hpp"
+
 #include <cerrno>
 #include <cstring>
 #include <fstream>
@@ -46,14 +48,7 @@ void truncate_csv_after(const std::string& path, long long last_step) {
     out += line + "\n";
   }
   in.close();
-  const std::string tmp = path + ".tmp";
-  {
-    std::ofstream o(tmp, std::ios::trunc);
-    o << out;
-    if (!o) throw std::runtime_error(fmt::format("{}: cannot write", tmp));
-  }
-  if (std::rename(tmp.c_str(), path.c_str()) != 0)
-    throw std::runtime_error(fmt::format("{}: cannot replace", path));
+  write_file_atomically(path, out);
 }
 
 }  // namespace silodem

@@ -1,5 +1,7 @@
 #include "dump_writer.hpp"
 
+#include "atomic_file.hpp"
+
 #include <cstdio>
 #include <fstream>
 #include <stdexcept>
@@ -49,14 +51,7 @@ void truncate_dump_from(const std::string& path, Step step) {
     if (keep) out += line + "\n";
   }
   in.close();
-  const std::string tmp = path + ".tmp";
-  {
-    std::ofstream o(tmp, std::ios::trunc);
-    o << out;
-    if (!o) throw std::runtime_error(fmt::format("cannot write {}", tmp));
-  }
-  if (std::rename(tmp.c_str(), path.c_str()) != 0)
-    throw std::runtime_error(fmt::format("cannot replace {}", path));
+  write_file_atomically(path, out);
 }
 
 }  // namespace silodem

@@ -1,5 +1,7 @@
 #include "event_log.hpp"
 
+#include "atomic_file.hpp"
+
 #include <fcntl.h>
 #include <unistd.h>
 
@@ -80,14 +82,9 @@ long truncate_event_log(const std::string& path, long long last_step) {
   for (auto& e : read_event_log(path))
     if (!e.contains("logged_step") || e["logged_step"].get<long long>() <= last_step)
       kept.push_back(e);
-  const std::string tmp = path + ".tmp";
-  {
-    std::ofstream out(tmp, std::ios::trunc);
-    for (const auto& e : kept) out << e.dump() << "\n";
-    if (!out) throw std::runtime_error(fmt::format("{}: cannot write", tmp));
-  }
-  if (std::rename(tmp.c_str(), path.c_str()) != 0)
-    throw std::runtime_error(fmt::format("{}: cannot replace event log", path));
+  std::string text;
+  for (const auto& e : kept) text += e.dump() + "\n";
+  write_file_atomically(path, text);
   long next = 0;
   for (const auto& e : kept)
     if (e.contains("seq")) next = std::max(next, e["seq"].get<long>() + 1);

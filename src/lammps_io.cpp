@@ -1,5 +1,7 @@
 #include "lammps_io.hpp"
 
+#include "atomic_file.hpp"
+
 #include <algorithm>
 #include <cstdio>
 #include <fstream>
@@ -160,14 +162,7 @@ void write_lammps_data(const std::string& path, const ParticleStore& s, double x
   fmt::format_to(out, "\nVelocities\n\n");
   for (Index i : by_id)
     fmt::format_to(out, "{} {:.17g} {:.17g} 0 0 0 {:.17g}\n", s.id[i], s.vx[i], s.vy[i], s.omega[i]);
-  const std::string tmp = path + ".tmp";
-  {
-    std::ofstream f(tmp, std::ios::trunc);
-    f.write(b.data(), static_cast<std::streamsize>(b.size()));
-    if (!f) throw std::runtime_error(fmt::format("{}: cannot write LAMMPS data file", tmp));
-  }
-  if (std::rename(tmp.c_str(), path.c_str()) != 0)
-    throw std::runtime_error(fmt::format("{}: cannot write LAMMPS data file", path));
+  write_file_atomically(path, std::string_view(b.data(), b.size()));
 }
 
 std::vector<DumpFrame> read_lammps_dump(const std::string& path) {

@@ -1,5 +1,7 @@
 #include "run_records.hpp"
 
+#include "atomic_file.hpp"
+
 #include <omp.h>
 #include <xxhash.h>
 
@@ -89,13 +91,7 @@ nlohmann::json RunRecords::write_summary(const Simulation& sim, bool interrupted
                   dir_.file(RunDirectory::kEventsFile).string(),
                   dir_.file(RunDirectory::kProbeFile).string(), interrupted);
   s["state_hash"] = hash_hex(state_hash(sim.store(), sim.list(), sim.step_count()));
-  const std::string path = dir_.file(RunDirectory::kSummaryFile).string();
-  {
-    std::ofstream out(path + ".tmp", std::ios::trunc);
-    out << s.dump(2) << "\n";
-    if (!out) throw std::runtime_error(fmt::format("cannot write {}", path));
-  }
-  fs::rename(path + ".tmp", path);
+  write_file_atomically(dir_.file(RunDirectory::kSummaryFile).string(), s.dump(2) + "\n");
   return s;
 }
 
