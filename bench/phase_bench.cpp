@@ -5,6 +5,7 @@
 #include <omp.h>
 
 #include <map>
+#include <memory>
 #include <numeric>
 
 #include "bench_scene.hpp"
@@ -14,16 +15,19 @@
 namespace silodem {
 namespace {
 
-/// A warmed-up tiled scene (a few steps, so histories and lists are realistic).
+/// A fresh copy of a warmed-up tiled scene (a few steps, so histories and lists are
+/// realistic); a copy per benchmark, so one phase's repeated calls cannot disturb another's.
 Simulation& scene(int copies) {
-  static std::map<int, Simulation> cache;
-  auto it = cache.find(copies);
-  if (it == cache.end()) {
-    it = cache.emplace(copies, bench::tiled_reference(copies)).first;
+  static std::map<int, Simulation> warm;
+  static std::unique_ptr<Simulation> current;
+  auto it = warm.find(copies);
+  if (it == warm.end()) {
+    it = warm.emplace(copies, bench::tiled_reference(copies)).first;
     it->second.setup();
     for (int k = 0; k < 50; ++k) it->second.step();
   }
-  return it->second;
+  current = std::make_unique<Simulation>(it->second);
+  return *current;
 }
 
 void per_particle(benchmark::State& state, const Simulation& sim) {
