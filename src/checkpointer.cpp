@@ -44,7 +44,22 @@ Checkpointer::Checkpointer(std::string dir, Step every, int keep, Identity id, E
   std::sort(written_.begin(), written_.end());
 }
 
-void Checkpointer::adopt(Step step) { last_written_ = step; }
+void Checkpointer::adopt(Step step) {
+  last_written_ = step;
+  // Checkpoints past the resume point are from the abandoned stretch (the resume skipped them
+  // as unreadable): set them aside so no event can name them; the run rewrites its own.
+  std::vector<Step> kept;
+  for (Step s : written_) {
+    if (s <= step) {
+      kept.push_back(s);
+      continue;
+    }
+    const std::string p = checkpoint_path(dir_, s);
+    std::error_code ec;
+    fs::rename(p, p + ".refused", ec);
+  }
+  written_ = kept;
+}
 
 void Checkpointer::on_start(const Simulation& sim) {
   if (last_written_ != sim.step_count()) write(sim);

@@ -29,7 +29,8 @@ class Checkpointer : public StepObserver {
   void set_pending_step(std::function<Step(Step)> pending) { pending_ = std::move(pending); }
   /// Checkpoints referred to by earlier events (on resume).
   void keep_forever(const std::string& file) { pinned_.insert(file); }
-  /// Adopts an existing checkpoint (the one a run resumed from).
+  /// Adopts an existing checkpoint (the one a run resumed from); later ones are renamed
+  /// to *.refused.
   void adopt(Step step);
 
   void on_start(const Simulation& sim) override;

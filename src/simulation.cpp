@@ -31,14 +31,16 @@ Simulation::Simulation(const SimParams& params, ParticleStore store)
                          params_.neighbor.block_h);
 }
 
-void Simulation::rebuild() {
+void Simulation::rebuild() { rebuild_from({}); }
+
+void Simulation::rebuild_from(std::span<const Index> prior_index) {
   cells_.build(grid_, store_.x, store_.y);
   if (cells_.has_nonfinite) {
     for (std::size_t i = 0; i < store_.size(); ++i)
       if (!std::isfinite(store_.x[i]) || !std::isfinite(store_.y[i]))
         throw std::runtime_error(fmt::format(
             "simulation became unstable at step {}: particle id {} has position ({}, {}); "
-            "reduce time_step or check the contact parameters",
+            "reduce contact.dt or check the contact parameters",
             step_, store_.id[i], store_.x[i], store_.y[i]));
   }
   std::swap(list_, old_list_);
@@ -51,6 +53,9 @@ void Simulation::rebuild() {
   } else {
     std::iota(old_index.begin(), old_index.end(), Index{0});
   }
+  // Indices the particles had when the old list was built (before a removal, say).
+  if (!prior_index.empty())
+    for (Index& o : old_index) o = prior_index[o];
   list_.build(grid_, cells_, store_, params_.neighbor.skin, old_list_, old_index);
   store_.x_build = store_.x;
   store_.y_build = store_.y;
@@ -189,6 +194,21 @@ void Simulation::detect_exits_and_recirculate(long below_floor) {
   std::sort(exits_.begin(), exits_.end(),
             [](const ExitEvent& a, const ExitEvent& b) { return a.id < b.id; });
   recirculator_.apply(store_, list_, sc, params_.recirculation);
+  if (!params_.recirculation.enabled) drop_lost_grains();
+}
+
+void Simulation::drop_lost_grains() {
+  // Without recirculation, grains that fell out of the grid would pile up in its clamped
+  // bottom cells (quadratic list builds): they are taken out of the run.
+  const double lost_below = params_.domain.y_lo - 2.0;
+  std::vector<std::uint8_t> drop(store_.size(), 0);
+  bool any = false;
+  for (std::size_t i = 0; i < store_.size(); ++i)
+    if (!store_.frozen[i] && store_.y[i] < lost_below) drop[i] = 1, any = true;
+  if (!any) return;
+  for (std::size_t i = 0; i < store_.size(); ++i)
+    if (drop[i]) lost_.push_back(store_.id[i]);
+  remove_particles(drop);
 }
 
 double Simulation::kinetic_energy_per_grain() const {
@@ -205,10 +225,12 @@ double Simulation::kinetic_energy_per_grain() const {
 
 void Simulation::remove_particles(const std::vector<std::uint8_t>& drop) {
   finish_kick();
+  // The contact history of the particles that stay is carried over by pair identity.
+  std::vector<Index> kept;
+  for (std::size_t i = 0; i < drop.size(); ++i)
+    if (!drop[i]) kept.push_back(static_cast<Index>(i));
   store_.remove_if(drop);
-  list_ = NeighborList{};
-  old_list_ = NeighborList{};
-  rebuild();
+  rebuild_from(kept);
 }
 
 }  // namespace silodem

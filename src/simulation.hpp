@@ -1,5 +1,6 @@
 #pragma once
 #include <cstdint>
+#include <span>
 #include <vector>
 
 #include "cell_grid.hpp"
@@ -77,17 +78,23 @@ class Simulation {
   /// Exits of the last step, in id order.
   const std::vector<ExitEvent>& exits() const { return exits_; }
   std::int64_t rebuilds() const { return rebuilds_; }
+  /// Ids of grains taken out because they fell out of the grid (recirculation off only).
+  const std::vector<ParticleId>& lost() const { return lost_; }
   const std::vector<Index>& wall_candidates() const { return wall_candidates_; }
   const std::vector<Index>& floor_candidates() const { return floor_candidates_; }
   /// Translational kinetic energy per mobile grain (fixed summation order).
   double kinetic_energy_per_grain() const;
-  /// Removes particles (e.g. the plugs of the orifices) and rebuilds the lists.
+  /// Removes particles (e.g. the plugs of the orifices) and rebuilds the lists, keeping the
+  /// contact history of the others.
   void remove_particles(const std::vector<std::uint8_t>& drop);
   /// Forces a list rebuild (and re-sort, unless the policy is kNever) now.
   void rebuild();
 
  private:
   void detect_exits_and_recirculate(long below_floor);
+  void drop_lost_grains();
+  /// rebuild(), where prior_index[i] is the index particle i had when the list was built.
+  void rebuild_from(std::span<const Index> prior_index);
   void collect_flat_wall_candidates();
   void evaluate_forces(bool update_history);
   /// Applies the deferred second half-kick, if any (logically const: completes the step).
@@ -106,6 +113,7 @@ class Simulation {
   Step step_ = 0;
   std::int64_t rebuilds_ = 0;
   std::vector<ExitEvent> exits_;
+  std::vector<ParticleId> lost_;
   // Grains that can touch a side wall or the analytic floor before the next build.
   std::vector<Index> wall_candidates_, floor_candidates_;
 };
