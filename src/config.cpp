@@ -132,6 +132,7 @@ void visit_keys(C& c, F&& f) {
   f("neighbor", "block_w", c.neighbor.block_w);
   f("neighbor", "block_h", c.neighbor.block_h);
   f("neighbor", "resort", c.neighbor.resort);
+  f("neighbor", "parallel_min_particles", c.neighbor.parallel_min_particles);
   f("output", "dump_every", c.output.dump_every);
   f("output", "dump_steps", c.output.dump_steps);
   f("output", "dump_frozen", c.output.dump_frozen);
@@ -863,6 +864,8 @@ void check_neighbor(const Config& c, const Origins& o) {
   at_least(o, "neighbor.block_w", c.neighbor.block_w, 1);
   require(c.neighbor.block_h >= 0, o, "neighbor.block_h", show(c.neighbor.block_h),
           "must be an integer >= 0 (0: full-height columns)");
+  require(c.neighbor.parallel_min_particles >= 0, o, "neighbor.parallel_min_particles",
+          show(c.neighbor.parallel_min_particles), "must be an integer >= 0 (0: always parallel)");
 }
 
 void check_output(const Config& c, const Origins& o) {

@@ -88,7 +88,7 @@ void Simulation::collect_flat_wall_candidates() {
 
 void Simulation::evaluate_forces(bool update_history) {
   const HookeParams& p = params_.contact;
-#pragma omp parallel
+#pragma omp parallel if (parallel_step())
   {
     accumulate_pair_forces(store_, list_, p, update_history);
     flat_wall_forces(store_, params_.scene, p, wall_candidates_, floor_candidates_,
@@ -98,9 +98,13 @@ void Simulation::evaluate_forces(bool update_history) {
 
 void Simulation::finish_kick() const {
   if (!kick_pending_) return;
-#pragma omp parallel
+#pragma omp parallel if (parallel_step())
   second_kick(store_, params_.contact.dt);
   kick_pending_ = false;
+}
+
+bool Simulation::parallel_step() const {
+  return static_cast<std::int64_t>(store_.size()) >= params_.neighbor.parallel_min_particles;
 }
 
 double Simulation::gravity() const {
@@ -164,7 +168,7 @@ void Simulation::step() {
   const bool pending = kick_pending_;
   DriftReport drift;
   // One parallel region per step: kick-drift, (rarely) rebuild, pair and wall forces.
-#pragma omp parallel
+#pragma omp parallel if (parallel_step())
   {
     kick_drift_team(store_, p.dt, gravity(), params_.scene.floor_y, pending, drift);
     if (every_step || drift.max_disp_sq > half_skin * half_skin) {

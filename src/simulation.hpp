@@ -1,4 +1,5 @@
 #pragma once
+#include <cstddef>
 #include <cstdint>
 #include <span>
 #include <vector>
@@ -22,6 +23,9 @@ struct NeighborParams {
   int block_w = 2;  // cells per block along x
   int block_h = 0;  // cells per block along y (0: full-height columns, two colours)
   ResortPolicy resort = ResortPolicy::kOnRebuild;
+  // Below this many particles a step runs on one thread: the per-step synchronisation would
+  // cost more than it saves. The bits are the same either way (the determinism contract).
+  std::int64_t parallel_min_particles = 2048;
 };
 
 /// Rectangle covered by the cell grid (particles outside are clamped to its edge cells).
@@ -100,6 +104,8 @@ class Simulation {
   /// Applies the deferred second half-kick, if any (logically const: completes the step).
   void finish_kick() const;
   double gravity() const;
+  /// Whether the step's regions run on the whole team (see parallel_min_particles).
+  bool parallel_step() const;
 
   SimParams params_;
   // The second half-kick of a step is deferred into the next step's first pass (same

@@ -56,6 +56,9 @@ name = "tiny"
 steps = 400
 seed = 3
 
+[neighbor]
+parallel_min_particles = 0
+
 [silo]
 width = 12.0
 fill_height = 5.0

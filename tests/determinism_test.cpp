@@ -32,6 +32,7 @@ Config flowing_config() {
   c.contact.mu = 0.3;
   c.contact.dt = 2.0e-4;
   c.initial.ke_threshold = 1e-4;  // a loosely settled start is enough for this test
+  c.neighbor.parallel_min_particles = 0;  // small scene: force the threaded path under test
   validate_config(c);
   return c;
 }

@@ -37,6 +37,7 @@ Config tiny_silo(std::uint64_t seed = 7) {
   c.initial.packing_fraction = 0.45;
   c.initial.settle_dt = 1e-4;
   c.initial.settle_time_limit = 60.0;
+  c.neighbor.parallel_min_particles = 0;  // tiny scene: keep the threaded path under test
   validate_config(c);
   return c;
 }
