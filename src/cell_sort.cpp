@@ -4,12 +4,13 @@
 
 namespace silodem {
 
-void CellSort::build(const CellGrid& grid, std::span<const double> x, std::span<const double> y) {
+void CellSort::build(const CellGrid& grid, std::span<const double> x, std::span<const double> y,
+                     bool parallel) {
   const std::size_t n = x.size();
   key.resize(n);
   bool bad = false;
   // Key.
-#pragma omp parallel for schedule(static) reduction(|| : bad)
+#pragma omp parallel for schedule(static) reduction(|| : bad) if (parallel)
   for (std::size_t i = 0; i < n; ++i) {
     bad = bad || !std::isfinite(x[i]) || !std::isfinite(y[i]);
     key[i] = grid.cell_key(grid.clamp_cx(x[i]), grid.clamp_cy(y[i]));

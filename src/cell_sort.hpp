@@ -15,7 +15,9 @@ struct CellSort {
   bool has_nonfinite = false;    // a coordinate was NaN or infinite
 
   /// Bins positions (x[i], y[i]); order inside a cell is increasing storage index.
-  void build(const CellGrid& grid, std::span<const double> x, std::span<const double> y);
+  /// `parallel`: whether the keying may use the OpenMP team.
+  void build(const CellGrid& grid, std::span<const double> x, std::span<const double> y,
+             bool parallel = true);
 };
 
 }  // namespace silodem

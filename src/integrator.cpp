@@ -4,6 +4,7 @@
 
 #include <algorithm>
 
+#include "team_loop.hpp"
 #include "wall_forces.hpp"
 
 namespace silodem {
@@ -78,8 +79,12 @@ DriftReport kick_drift(ParticleStore& s, double dt, double g, double floor_y, bo
 
 void kick_drift_team(ParticleStore& s, double dt, double g, double floor_y, bool pending_kick,
                      DriftReport& shared_report) {
-#pragma omp single
-  shared_report = DriftReport{};
+  // A team of one needs no synchronisation (and libgomp's would cost system calls).
+  if (omp_get_num_threads() == 1) {
+    shared_report = kick_drift_share(s, dt, g, floor_y, pending_kick);
+    return;
+  }
+  team_single([&] { shared_report = DriftReport{}; });
   const DriftReport mine = kick_drift_share(s, dt, g, floor_y, pending_kick);
   // Max and integer sum: the combined value does not depend on the order.
 #pragma omp critical(silodem_drift_report)
@@ -92,6 +97,9 @@ void kick_drift_team(ParticleStore& s, double dt, double g, double floor_y, bool
 
 void second_kick(ParticleStore& s, double dt) {
   const long n = static_cast<long>(s.size());
+  // Static share of this thread (a team of one does it all without libgomp calls).
+  const long t = omp_get_thread_num(), nt = omp_get_num_threads();
+  const long lo = n * t / nt, hi = n * (t + 1) / nt;
   const double dth = 0.5 * dt;
   double* __restrict vx = s.vx.data();
   double* __restrict vy = s.vy.data();
@@ -101,12 +109,15 @@ void second_kick(ParticleStore& s, double dt) {
   const double* __restrict tq = s.torque.data();
   const double* __restrict im = s.inv_mass.data();
   const double* __restrict ii = s.inv_inertia.data();
-#pragma omp for simd schedule(static)
-  for (long i = 0; i < n; ++i) {
+#pragma omp simd
+  for (long i = lo; i < hi; ++i) {
     const double dtfm = dth * im[i];
     vx[i] += dtfm * fx[i];
     vy[i] += dtfm * fy[i];
     w[i] += dth * ii[i] * tq[i];
+  }
+  if (nt > 1) {
+#pragma omp barrier
   }
 }
 
@@ -115,22 +126,18 @@ namespace {
 template <bool UpdateHistory>
 void flat_walls(ParticleStore& s, const SceneGeometry& scene, const HookeParams& p,
                 std::span<const Index> walls, std::span<const Index> floor) {
-  const long nw = static_cast<long>(walls.size());
-#pragma omp for schedule(static)
-  for (long q = 0; q < nw; ++q) {
+  team_for_static(static_cast<long>(walls.size()), [&](long q) {
     const Index i = walls[q];
     side_wall_force<UpdateHistory>(p, scene.width, s.x[i], s.radius[i], s.vx[i], s.vy[i],
                                    s.omega[i], s.mass[i], s.fx[i], s.fy[i], s.torque[i],
                                    s.wall_sx[i], s.wall_sy[i]);
-  }
-  const long nf = static_cast<long>(floor.size());
-#pragma omp for schedule(static)
-  for (long q = 0; q < nf; ++q) {
+  });
+  team_for_static(static_cast<long>(floor.size()), [&](long q) {
     const Index i = floor[q];
     analytic_floor_force<UpdateHistory>(p, scene, s.x[i], s.y[i], s.radius[i], s.vx[i], s.vy[i],
                                         s.omega[i], s.mass[i], s.fx[i], s.fy[i], s.torque[i],
                                         s.floor_sx[i], s.floor_sy[i]);
-  }
+  });
 }
 
 }  // namespace

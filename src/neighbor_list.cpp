@@ -77,7 +77,8 @@ std::array<double, 2> NeighborList::history(Index i, Index j) const {
 }
 
 void NeighborList::build(const CellGrid& grid, const CellSort& cells, const ParticleStore& store,
-                         double skin, const NeighborList& old, std::span<const Index> old_index) {
+                         double skin, const NeighborList& old, std::span<const Index> old_index,
+                         bool parallel) {
   const std::size_t n = store.size();
   const int nblocks = grid.num_blocks();
   owner.assign(cells.order.begin(), cells.order.end());
@@ -89,7 +90,7 @@ void NeighborList::build(const CellGrid& grid, const CellSort& cells, const Part
 
   // Count.
   std::vector<Index> count(n, 0);
-#pragma omp parallel for schedule(dynamic, 1)
+#pragma omp parallel for schedule(dynamic, 1) if (parallel)
   for (int b = 0; b < nblocks; ++b)
     for_each_candidate(grid, cells, store, skin, b, [&](Index p, Index, Index) { ++count[p]; });
   // Scan.
@@ -104,7 +105,7 @@ void NeighborList::build(const CellGrid& grid, const CellSort& cells, const Part
   hist_y.resize(pairs);
   // Place, carrying history by pair identity.
   const std::vector<Index> old_row = old.row_of_particle(old.owner.size());
-#pragma omp parallel for schedule(dynamic, 1)
+#pragma omp parallel for schedule(dynamic, 1) if (parallel)
   for (int b = 0; b < nblocks; ++b) {
     Index last = -1, k = 0;
     for_each_candidate(grid, cells, store, skin, b, [&](Index p, Index i, Index j) {

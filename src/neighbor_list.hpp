@@ -34,8 +34,9 @@ class NeighborList {
   /// Builds from a cell sort of the current positions. Pairs with r <= R_i + R_j + skin are
   /// listed (frozen-frozen pairs never). History is carried over from `old` for pairs present
   /// in both, where old_index[i] is the storage index that particle i had when `old` was built.
+  /// `parallel`: whether the blocks may be built by the OpenMP team.
   void build(const CellGrid& grid, const CellSort& cells, const ParticleStore& store, double skin,
-             const NeighborList& old, std::span<const Index> old_index);
+             const NeighborList& old, std::span<const Index> old_index, bool parallel = true);
 
   /// Sets touch from the history (after the history was filled in from outside).
   void refresh_touch();

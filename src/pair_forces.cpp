@@ -1,5 +1,7 @@
 #include "pair_forces.hpp"
 
+#include "team_loop.hpp"
+
 #include <immintrin.h>
 
 #include <algorithm>
@@ -152,10 +154,9 @@ void block_pairs(ParticleStore& s, NeighborList& list, const HookeParams& p, int
 template <bool UpdateHistory>
 void all_colours(ParticleStore& s, NeighborList& list, const HookeParams& p) {
   for (const auto& blocks : list.colour_blocks) {
-    const int nb = static_cast<int>(blocks.size());
-    // The implicit barrier at the end of the loop separates the colours.
-#pragma omp for schedule(dynamic, 1)
-    for (int q = 0; q < nb; ++q) block_pairs<UpdateHistory>(s, list, p, blocks[q]);
+    // The closing barrier of the loop separates the colours.
+    team_for_dynamic(static_cast<long>(blocks.size()),
+                     [&](long q) { block_pairs<UpdateHistory>(s, list, p, blocks[q]); });
   }
 }
 

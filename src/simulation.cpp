@@ -9,6 +9,7 @@
 
 #include "integrator.hpp"
 #include "pair_forces.hpp"
+#include "team_loop.hpp"
 
 namespace silodem {
 
@@ -34,7 +35,7 @@ Simulation::Simulation(const SimParams& params, ParticleStore store)
 void Simulation::rebuild() { rebuild_from({}); }
 
 void Simulation::rebuild_from(std::span<const Index> prior_index) {
-  cells_.build(grid_, store_.x, store_.y);
+  cells_.build(grid_, store_.x, store_.y, parallel_step());
   if (cells_.has_nonfinite) {
     for (std::size_t i = 0; i < store_.size(); ++i)
       if (!std::isfinite(store_.x[i]) || !std::isfinite(store_.y[i]))
@@ -56,7 +57,7 @@ void Simulation::rebuild_from(std::span<const Index> prior_index) {
   // Indices the particles had when the old list was built (before a removal, say).
   if (!prior_index.empty())
     for (Index& o : old_index) o = prior_index[o];
-  list_.build(grid_, cells_, store_, params_.neighbor.skin, old_list_, old_index);
+  list_.build(grid_, cells_, store_, params_.neighbor.skin, old_list_, old_index, parallel_step());
   store_.x_build = store_.x;
   store_.y_build = store_.y;
   collect_flat_wall_candidates();
@@ -88,18 +89,16 @@ void Simulation::collect_flat_wall_candidates() {
 
 void Simulation::evaluate_forces(bool update_history) {
   const HookeParams& p = params_.contact;
-#pragma omp parallel if (parallel_step())
-  {
+  run_team(parallel_step(), [&] {
     accumulate_pair_forces(store_, list_, p, update_history);
     flat_wall_forces(store_, params_.scene, p, wall_candidates_, floor_candidates_,
                      update_history);
-  }
+  });
 }
 
 void Simulation::finish_kick() const {
   if (!kick_pending_) return;
-#pragma omp parallel if (parallel_step())
-  second_kick(store_, params_.contact.dt);
+  run_team(parallel_step(), [&] { second_kick(store_, params_.contact.dt); });
   kick_pending_ = false;
 }
 
@@ -168,17 +167,13 @@ void Simulation::step() {
   const bool pending = kick_pending_;
   DriftReport drift;
   // One parallel region per step: kick-drift, (rarely) rebuild, pair and wall forces.
-#pragma omp parallel if (parallel_step())
-  {
+  run_team(parallel_step(), [&] {
     kick_drift_team(store_, p.dt, gravity(), params_.scene.floor_y, pending, drift);
-    if (every_step || drift.max_disp_sq > half_skin * half_skin) {
-      // Serial inside the region (nested regions run on one thread): rebuilds are rare.
-#pragma omp single
-      rebuild();
-    }
+    // Serial inside the region (nested regions run on one thread): rebuilds are rare.
+    if (every_step || drift.max_disp_sq > half_skin * half_skin) team_single([&] { rebuild(); });
     accumulate_pair_forces(store_, list_, p, true);
     flat_wall_forces(store_, params_.scene, p, wall_candidates_, floor_candidates_, true);
-  }
+  });
   kick_pending_ = true;
   ++step_;
   detect_exits_and_recirculate(drift.below_floor);
