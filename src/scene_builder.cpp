@@ -102,6 +102,13 @@ InitialState from_lammps_data(const Config& c) {
   for (const auto& a : d.atoms) st.store.add(a);
   st.store = canonical(std::move(st.store));
   st.domain = {d.xlo, d.xhi, d.ylo, d.yhi};
+  const std::size_t frozen = st.store.size() - st.store.mobile_count();
+  // Two floors at once (frozen particles and the analytic plane) is never what was meant.
+  if (frozen > 0 && c.floor.enabled && c.floor.model == FloorModel::kAnalytic)
+    throw ConfigError(fmt::format(
+        "floor.model = \"analytic\": {} holds {} frozen particles (type {}), a particle floor; "
+        "use floor.model = \"particles\" with this file, or a data file without frozen particles",
+        data_file_path(c), frozen, c.initial.frozen_type));
   return st;
 }
 
