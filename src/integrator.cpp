@@ -60,10 +60,7 @@ DriftReport kick_drift_range(ParticleStore& s, double dt, double g, double floor
 
 DriftReport kick_drift_share(ParticleStore& s, double dt, double g, double floor_y,
                              bool pending_kick) {
-  // Static share of this thread (the results do not depend on the split).
-  const long n = static_cast<long>(s.size());
-  const long t = omp_get_thread_num(), nt = omp_get_num_threads();
-  const long lo = n * t / nt, hi = n * (t + 1) / nt;
+  const auto [lo, hi] = thread_share(static_cast<long>(s.size()));
   return pending_kick ? kick_drift_range<true>(s, dt, g, floor_y, lo, hi)
                       : kick_drift_range<false>(s, dt, g, floor_y, lo, hi);
 }
@@ -92,14 +89,11 @@ void kick_drift_team(ParticleStore& s, double dt, double g, double floor_y, bool
     shared_report.max_disp_sq = std::max(shared_report.max_disp_sq, mine.max_disp_sq);
     shared_report.below_floor += mine.below_floor;
   }
-#pragma omp barrier
+  team_barrier();
 }
 
 void second_kick(ParticleStore& s, double dt) {
-  const long n = static_cast<long>(s.size());
-  // Static share of this thread (a team of one does it all without libgomp calls).
-  const long t = omp_get_thread_num(), nt = omp_get_num_threads();
-  const long lo = n * t / nt, hi = n * (t + 1) / nt;
+  const auto [lo, hi] = thread_share(static_cast<long>(s.size()));
   const double dth = 0.5 * dt;
   double* __restrict vx = s.vx.data();
   double* __restrict vy = s.vy.data();
@@ -116,9 +110,7 @@ void second_kick(ParticleStore& s, double dt) {
     vy[i] += dtfm * fy[i];
     w[i] += dth * ii[i] * tq[i];
   }
-  if (nt > 1) {
-#pragma omp barrier
-  }
+  team_barrier();
 }
 
 namespace {

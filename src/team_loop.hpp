@@ -1,6 +1,8 @@
 #pragma once
 #include <omp.h>
 
+#include <utility>
+
 namespace silodem {
 
 /// Runs body(i) for i in [0, n), shared among the threads of the current team with a closing
@@ -28,6 +30,19 @@ void team_for_dynamic(long n, Body&& body) {
   }
 #pragma omp for schedule(dynamic, 1)
   for (long i = 0; i < n; ++i) body(i);
+}
+
+/// This thread's static share [first, second) of n items (the split never changes results).
+inline std::pair<long, long> thread_share(long n) {
+  const long t = omp_get_thread_num(), nt = omp_get_num_threads();
+  return {n * t / nt, n * (t + 1) / nt};
+}
+
+/// A barrier of the team (none in a team of one, where libgomp's would cost system calls).
+inline void team_barrier() {
+  if (omp_get_num_threads() > 1) {
+#pragma omp barrier
+  }
 }
 
 /// Runs body on a team of all threads when `parallel`, else on the calling thread alone
