@@ -16,11 +16,15 @@ constexpr int kBatch = 256;
 /// SIMD width the evaluation is padded to (8 doubles: AVX-512; a multiple of narrower ones).
 constexpr int kLanes = 8;
 
-/// Contacts of one batch: indices and results in contiguous arrays so the force law runs
-/// as SIMD.
+/// Contacts of one batch in contiguous arrays, so the force law runs as SIMD. Selection
+/// writes everything it has already loaded (indices, centre distance, radii, per-pair
+/// values); evaluation gathers only the velocities and spins.
 struct ContactBatch {
-  alignas(64) std::uint8_t touch[kBatch];
   alignas(64) Index k[kBatch + kLanes];
+  alignas(64) Index i[kBatch + kLanes], j[kBatch + kLanes];
+  alignas(64) double dx[kBatch + kLanes], dy[kBatch + kLanes];
+  alignas(64) double ri[kBatch + kLanes], rj[kBatch + kLanes];
+  alignas(64) double meff[kBatch + kLanes];
   alignas(64) double hx[kBatch + kLanes], hy[kBatch + kLanes];
   alignas(64) double fx[kBatch + kLanes], fy[kBatch + kLanes];
   alignas(64) double ti[kBatch + kLanes], tj[kBatch + kLanes];
@@ -28,9 +32,27 @@ struct ContactBatch {
 
 thread_local ContactBatch t_batch;
 
-/// Select: flags the entries [k0, k1) that touch (touching exactly is no contact) and zeroes
-/// the history of the others; then compacts the touching ones. About half the listed pairs
-/// touch, so both steps are branch-free.
+/// Pads the batch to whole SIMD lanes with copies of its first contact (evaluated, never
+/// scattered).
+void pad_batch(ContactBatch& b, int nc) {
+  if (nc == 0) return;
+  for (int c = nc; c < nc + kLanes; ++c) {
+    b.k[c] = b.k[0];
+    b.i[c] = b.i[0];
+    b.j[c] = b.j[0];
+    b.dx[c] = b.dx[0];
+    b.dy[c] = b.dy[0];
+    b.ri[c] = b.ri[0];
+    b.rj[c] = b.rj[0];
+    b.meff[c] = b.meff[0];
+    b.hx[c] = b.hx[0];
+    b.hy[c] = b.hy[0];
+  }
+}
+
+/// Select: flags the entries [k0, k1) that touch (touching exactly is no contact), zeroes
+/// the history of those that stopped touching, and compacts the touching ones into the
+/// batch. About half the listed pairs touch, so this is branch-free.
 int select_contacts(const ParticleStore& s, NeighborList& list, Index k0, Index k1,
                     ContactBatch& b) {
   const double* __restrict x = s.x.data();
@@ -38,77 +60,99 @@ int select_contacts(const ParticleStore& s, NeighborList& list, Index k0, Index 
   const double* __restrict rad = s.radius.data();
   const Index* __restrict partner = list.partner.data();
   const Index* __restrict owner = list.pair_owner.data();
+  const double* __restrict meff = list.meff.data();
   double* __restrict hx = list.hist_x.data();
   double* __restrict hy = list.hist_y.data();
-  std::uint8_t* __restrict was = list.touch.data() + k0;
-  std::uint8_t* __restrict touch = b.touch;
+  std::uint8_t* __restrict was = list.touch.data();
   const int n = k1 - k0;
-#pragma omp simd
+  int nc = 0;
+#if defined(__AVX512F__) && defined(__AVX512BW__) && defined(__AVX512VL__)
+  const __m256i lane = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
+  const __m512d zero = _mm512_setzero_pd();
+  // Gathers with an explicit zero source (the plain form trips g++ 12's uninitialised check).
+  const auto gather = [&](__m256i idx, const double* base) {
+    return _mm512_mask_i32gather_pd(zero, 0xff, idx, base, 8);
+  };
+  for (int q = 0; q < n; q += kLanes) {
+    const Index k = k0 + q;
+    const __mmask8 live = q + kLanes <= n ? 0xff : static_cast<__mmask8>((1u << (n - q)) - 1);
+    // Dead lanes read particle 0: valid, and masked out below.
+    const __m256i vi = _mm256_maskz_loadu_epi32(live, owner + k);
+    const __m256i vj = _mm256_maskz_loadu_epi32(live, partner + k);
+    const __m512d dx = _mm512_sub_pd(gather(vi, x), gather(vj, x));
+    const __m512d dy = _mm512_sub_pd(gather(vi, y), gather(vj, y));
+    const __m512d ri = gather(vi, rad);
+    const __m512d rj = gather(vj, rad);
+    const __m512d radsum = _mm512_add_pd(ri, rj);
+    const __m512d rsq = _mm512_add_pd(_mm512_mul_pd(dx, dx), _mm512_mul_pd(dy, dy));
+    const __mmask8 t = _mm512_cmp_pd_mask(rsq, _mm512_mul_pd(radsum, radsum), _CMP_LT_OQ) & live;
+    const __m128i was8 = _mm_maskz_loadu_epi8(live, was + k);
+    // Only a pair that touched last time can have a history to zero.
+    const __mmask8 stopped = _mm_cmpneq_epi8_mask(was8, _mm_setzero_si128()) & ~t & live;
+    _mm512_mask_storeu_pd(hx + k, stopped, zero);
+    _mm512_mask_storeu_pd(hy + k, stopped, zero);
+    _mm_mask_storeu_epi8(was + k, live, _mm_maskz_mov_epi8(t, _mm_set1_epi8(1)));
+    _mm256_storeu_si256(reinterpret_cast<__m256i*>(b.k + nc),
+                        _mm256_maskz_compress_epi32(t, _mm256_add_epi32(_mm256_set1_epi32(k), lane)));
+    _mm256_storeu_si256(reinterpret_cast<__m256i*>(b.i + nc), _mm256_maskz_compress_epi32(t, vi));
+    _mm256_storeu_si256(reinterpret_cast<__m256i*>(b.j + nc), _mm256_maskz_compress_epi32(t, vj));
+    _mm512_storeu_pd(b.dx + nc, _mm512_maskz_compress_pd(t, dx));
+    _mm512_storeu_pd(b.dy + nc, _mm512_maskz_compress_pd(t, dy));
+    _mm512_storeu_pd(b.ri + nc, _mm512_maskz_compress_pd(t, ri));
+    _mm512_storeu_pd(b.rj + nc, _mm512_maskz_compress_pd(t, rj));
+    _mm512_storeu_pd(b.meff + nc, _mm512_maskz_compress_pd(t, _mm512_maskz_loadu_pd(t, meff + k)));
+    _mm512_storeu_pd(b.hx + nc, _mm512_maskz_compress_pd(t, _mm512_maskz_loadu_pd(t, hx + k)));
+    _mm512_storeu_pd(b.hy + nc, _mm512_maskz_compress_pd(t, _mm512_maskz_loadu_pd(t, hy + k)));
+    nc += __builtin_popcount(t);
+  }
+#else
   for (int q = 0; q < n; ++q) {
     const Index k = k0 + q;
     const Index i = owner[k], j = partner[k];
     const double dx = x[i] - x[j], dy = y[i] - y[j];
     const double radsum = rad[i] + rad[j];
     const bool t = dx * dx + dy * dy < radsum * radsum;
-    // Only a pair that touched last time can have a history to zero.
-    if (!t && was[q]) {
+    if (!t && was[k]) {
       hx[k] = 0.0;
       hy[k] = 0.0;
     }
-    touch[q] = t ? 1 : 0;
-    was[q] = t ? 1 : 0;
-  }
-  int nc = 0;
-  int q = 0;
-#if defined(__AVX512F__) && defined(__AVX512BW__) && defined(__AVX512VL__)
-  // Compact 16 entries per instruction (vpcompressd); same result as the loop below.
-  const __m512i lane = _mm512_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15);
-  for (; q + 16 <= n; q += 16) {
-    const __m128i t = _mm_loadu_si128(reinterpret_cast<const __m128i*>(touch + q));
-    const __mmask16 mask = _mm_cmpneq_epi8_mask(t, _mm_setzero_si128());
-    const __m512i idx = _mm512_add_epi32(_mm512_set1_epi32(k0 + q), lane);
-    _mm512_mask_compressstoreu_epi32(b.k + nc, mask, idx);
-    nc += __builtin_popcount(mask);
+    was[k] = t ? 1 : 0;
+    // Written unconditionally, kept only if the entry touches (branch-free compaction).
+    b.k[nc] = k;
+    b.i[nc] = i;
+    b.j[nc] = j;
+    b.dx[nc] = dx;
+    b.dy[nc] = dy;
+    b.ri[nc] = rad[i];
+    b.rj[nc] = rad[j];
+    b.meff[nc] = meff[k];
+    b.hx[nc] = hx[k];
+    b.hy[nc] = hy[k];
+    nc += t ? 1 : 0;
   }
 #endif
-  for (; q < n; ++q) {
-    b.k[nc] = k0 + q;
-    nc += touch[q];
-  }
-  // Pad to whole SIMD lanes with a copy of the first entry (evaluated, never scattered).
-  for (int c = nc; c < nc + kLanes; ++c) b.k[c] = nc > 0 ? b.k[0] : k0;
+  pad_batch(b, nc);
   return nc;
 }
 
-/// Evaluate: gathers each contact's state and applies the force law (vectorised).
+/// Evaluate: gathers the velocities and spins and applies the force law (vectorised).
 template <bool UpdateHistory>
-void evaluate_contacts(const ParticleStore& s, const NeighborList& list, const HookeParams& p,
-                       int nc, ContactBatch& b) {
-  const double* __restrict x = s.x.data();
-  const double* __restrict y = s.y.data();
+void evaluate_contacts(const ParticleStore& s, const HookeParams& p, int nc, ContactBatch& b) {
   const double* __restrict vx = s.vx.data();
   const double* __restrict vy = s.vy.data();
   const double* __restrict w = s.omega.data();
-  const double* __restrict rad = s.radius.data();
-  const double* __restrict pair_meff = list.meff.data();
-  const Index* __restrict partner = list.partner.data();
-  const Index* __restrict owner = list.pair_owner.data();
-  const double* __restrict hx0 = list.hist_x.data();
-  const double* __restrict hy0 = list.hist_y.data();
   const int padded = (nc + kLanes - 1) / kLanes * kLanes;
   // Whole lanes only: no scalar remainder loop.
   if (padded % kLanes != 0) __builtin_unreachable();
 #pragma omp simd
   for (int c = 0; c < padded; ++c) {
-    const Index k = b.k[c];
-    const Index i = owner[k], j = partner[k];
-    const double dx = x[i] - x[j], dy = y[i] - y[j];
-    const double rsq = dx * dx + dy * dy;
-    const double Ri = rad[i], Rj = rad[j];
-    const double meff = pair_meff[k];
-    double hx = hx0[k], hy = hy0[k];
+    const Index i = b.i[c], j = b.j[c];
+    const double dx = b.dx[c], dy = b.dy[c];
+    const double Ri = b.ri[c], Rj = b.rj[c];
+    double hx = b.hx[c], hy = b.hy[c];
     const ContactResult r = hooke_history_contact<UpdateHistory>(
-        p, dx, dy, rsq, Ri + Rj, vx[i] - vx[j], vy[i] - vy[j], Ri * w[i] + Rj * w[j], meff, hx, hy);
+        p, dx, dy, dx * dx + dy * dy, Ri + Rj, vx[i] - vx[j], vy[i] - vy[j],
+        Ri * w[i] + Rj * w[j], b.meff[c], hx, hy);
     b.hx[c] = hx;
     b.hy[c] = hy;
     b.fx[c] = r.fx;
@@ -123,13 +167,12 @@ void scatter_contacts(ParticleStore& s, NeighborList& list, int nc, const Contac
   double* __restrict fx = s.fx.data();
   double* __restrict fy = s.fy.data();
   double* __restrict tq = s.torque.data();
-  const Index* __restrict partner = list.partner.data();
-  const Index* __restrict owner = list.pair_owner.data();
+  double* __restrict hx = list.hist_x.data();
+  double* __restrict hy = list.hist_y.data();
   for (int c = 0; c < nc; ++c) {
-    const Index k = b.k[c];
-    const Index i = owner[k], j = partner[k];
-    list.hist_x[k] = b.hx[c];
-    list.hist_y[k] = b.hy[c];
+    const Index k = b.k[c], i = b.i[c], j = b.j[c];
+    hx[k] = b.hx[c];
+    hy[k] = b.hy[c];
     fx[i] += b.fx[c];
     fy[i] += b.fy[c];
     tq[i] -= b.ti[c];
@@ -146,7 +189,7 @@ void block_pairs(ParticleStore& s, NeighborList& list, const HookeParams& p, int
   ContactBatch& b = t_batch;
   for (Index k = k0; k < k1; k += kBatch) {
     const int nc = select_contacts(s, list, k, std::min<Index>(k + kBatch, k1), b);
-    evaluate_contacts<UpdateHistory>(s, list, p, nc, b);
+    evaluate_contacts<UpdateHistory>(s, p, nc, b);
     scatter_contacts(s, list, nc, b);
   }
 }
