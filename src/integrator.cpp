@@ -70,26 +70,53 @@ DriftReport kick_drift_share(ParticleStore& s, double dt, double g, double floor
 DriftReport kick_drift(ParticleStore& s, double dt, double g, double floor_y, bool pending_kick) {
   DriftReport r;
 #pragma omp parallel
-  kick_drift_team(s, dt, g, floor_y, pending_kick, r);
+  {
+    const DriftReport mine = kick_drift_team(s, dt, g, floor_y, pending_kick);
+    if (omp_get_thread_num() == 0) r = mine;
+  }
   return r;
 }
 
-void kick_drift_team(ParticleStore& s, double dt, double g, double floor_y, bool pending_kick,
-                     DriftReport& shared_report) {
-  // A team of one needs no synchronisation (and libgomp's would cost system calls).
-  if (omp_get_num_threads() == 1) {
-    shared_report = kick_drift_share(s, dt, g, floor_y, pending_kick);
-    return;
-  }
-  team_single([&] { shared_report = DriftReport{}; });
-  const DriftReport mine = kick_drift_share(s, dt, g, floor_y, pending_kick);
-  // Max and integer sum: the combined value does not depend on the order.
+namespace {
+
+/// One thread's partial report, on its own cache line.
+struct alignas(64) PartialReport {
+  DriftReport report;
+};
+
+constexpr int kMaxTeam = 1024;
+PartialReport g_partial[kMaxTeam];
+
+}  // namespace
+
+DriftReport kick_drift_team(ParticleStore& s, double dt, double g, double floor_y,
+                            bool pending_kick) {
+  const int nt = omp_get_num_threads();
+  if (nt == 1) return kick_drift_share(s, dt, g, floor_y, pending_kick);
+  if (nt > kMaxTeam) {
+    // A team larger than the slots: combine under a lock (rare, slower).
+    DriftReport mine = kick_drift_share(s, dt, g, floor_y, pending_kick);
+    static DriftReport shared;
+    team_single([] { shared = DriftReport{}; });
 #pragma omp critical(silodem_drift_report)
-  {
-    shared_report.max_disp_sq = std::max(shared_report.max_disp_sq, mine.max_disp_sq);
-    shared_report.below_floor += mine.below_floor;
+    {
+      shared.max_disp_sq = std::max(shared.max_disp_sq, mine.max_disp_sq);
+      shared.below_floor += mine.below_floor;
+    }
+    team_barrier();
+    mine = shared;
+    team_barrier();
+    return mine;
   }
+  g_partial[omp_get_thread_num()].report = kick_drift_share(s, dt, g, floor_y, pending_kick);
   team_barrier();
+  // Max and integer sum: every thread gets the same value, whatever the order.
+  DriftReport all;
+  for (int t = 0; t < nt; ++t) {
+    all.max_disp_sq = std::max(all.max_disp_sq, g_partial[t].report.max_disp_sq);
+    all.below_floor += g_partial[t].report.below_floor;
+  }
+  return all;
 }
 
 void second_kick(ParticleStore& s, double dt) {

@@ -21,10 +21,11 @@ struct DriftReport {
 /// Frozen particles have 1/m = 1/I = 0.
 DriftReport kick_drift(ParticleStore& s, double dt, double g, double floor_y, bool pending_kick);
 
-/// The same as a team function: every thread of the region calls it; each does its static
-/// share and all see the combined report after the closing barrier.
-void kick_drift_team(ParticleStore& s, double dt, double g, double floor_y, bool pending_kick,
-                     DriftReport& shared_report);
+/// The same as a team function: every thread of the region calls it, does its static share
+/// and returns the combined report (after a barrier). Two calls need a barrier between them
+/// (the per-thread partial reports are reused).
+DriftReport kick_drift_team(ParticleStore& s, double dt, double g, double floor_y,
+                            bool pending_kick);
 
 /// The second half-kick v += dt/2 f/m, w += dt/2 t/I on its own (to make the end-of-step
 /// state visible). Team function.

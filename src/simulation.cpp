@@ -5,6 +5,8 @@
 #include <numeric>
 #include <stdexcept>
 
+#include <omp.h>
+
 #include <fmt/format.h>
 
 #include "integrator.hpp"
@@ -168,9 +170,10 @@ void Simulation::step() {
   DriftReport drift;
   // One parallel region per step: kick-drift, (rarely) rebuild, pair and wall forces.
   run_team(parallel_step(), [&] {
-    kick_drift_team(store_, p.dt, gravity(), params_.scene.floor_y, pending, drift);
+    const DriftReport mine = kick_drift_team(store_, p.dt, gravity(), params_.scene.floor_y, pending);
+    if (omp_get_thread_num() == 0) drift = mine;
     // Serial inside the region (nested regions run on one thread): rebuilds are rare.
-    if (every_step || drift.max_disp_sq > half_skin * half_skin) team_single([&] { rebuild(); });
+    if (every_step || mine.max_disp_sq > half_skin * half_skin) team_single([&] { rebuild(); });
     accumulate_pair_forces(store_, list_, p, true);
     flat_wall_forces(store_, params_.scene, p, wall_candidates_, floor_candidates_, true);
   });

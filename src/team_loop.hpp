@@ -3,34 +3,9 @@
 
 #include <utility>
 
+#include "team_barrier.hpp"
+
 namespace silodem {
-
-/// Runs body(i) for i in [0, n), shared among the threads of the current team with a closing
-/// barrier (static schedule), or as a plain loop in a team of one: libgomp's loop and barrier
-/// calls cost system calls even there.
-template <class Body>
-void team_for_static(long n, Body&& body) {
-  // Every thread sees the same n: an empty loop is skipped by all, barrier included.
-  if (n == 0) return;
-  if (omp_get_num_threads() == 1) {
-    for (long i = 0; i < n; ++i) body(i);
-    return;
-  }
-#pragma omp for schedule(static)
-  for (long i = 0; i < n; ++i) body(i);
-}
-
-/// The same with a dynamic schedule, one iteration at a time (uneven work per iteration).
-template <class Body>
-void team_for_dynamic(long n, Body&& body) {
-  if (n == 0) return;
-  if (omp_get_num_threads() == 1) {
-    for (long i = 0; i < n; ++i) body(i);
-    return;
-  }
-#pragma omp for schedule(dynamic, 1)
-  for (long i = 0; i < n; ++i) body(i);
-}
 
 /// This thread's static share [first, second) of n items (the split never changes results).
 inline std::pair<long, long> thread_share(long n) {
@@ -38,11 +13,20 @@ inline std::pair<long, long> thread_share(long n) {
   return {n * t / nt, n * (t + 1) / nt};
 }
 
-/// A barrier of the team (none in a team of one, where libgomp's would cost system calls).
+/// A barrier of the team (none in a team of one).
 inline void team_barrier() {
-  if (omp_get_num_threads() > 1) {
-#pragma omp barrier
-  }
+  const int nt = omp_get_num_threads();
+  if (nt > 1) TeamBarrier::shared().wait(nt);
+}
+
+/// Runs body(i) for i in [0, n), each thread its static share, with a closing barrier.
+template <class Body>
+void team_for_static(long n, Body&& body) {
+  // Every thread sees the same n: an empty loop is skipped by all, barrier included.
+  if (n == 0) return;
+  const auto [lo, hi] = thread_share(n);
+  for (long i = lo; i < hi; ++i) body(i);
+  team_barrier();
 }
 
 /// Runs body on a team of all threads when `parallel`, else on the calling thread alone
@@ -57,15 +41,11 @@ void run_team(bool parallel, Body&& body) {
   body();
 }
 
-/// Runs body on one thread of the team, the others waiting at the closing barrier.
+/// Runs body on thread 0 of the team, the others waiting at the closing barrier.
 template <class Body>
 void team_single(Body&& body) {
-  if (omp_get_num_threads() == 1) {
-    body();
-    return;
-  }
-#pragma omp single
-  body();
+  if (omp_get_thread_num() == 0) body();
+  team_barrier();
 }
 
 }  // namespace silodem

@@ -1,0 +1,59 @@
+#pragma once
+#include <omp.h>
+
+#include <atomic>
+#include <thread>
+
+#if defined(__x86_64__) || defined(__i386__)
+#include <immintrin.h>
+#endif
+
+namespace silodem {
+
+/// Sense-reversing spin barrier for the threads of one OpenMP team.
+///
+/// libgomp's barrier makes futex system calls on every wait here (1.4 us per barrier on the
+/// 2-vCPU machine against 0.34 us for a spin); the time step has several barriers per step.
+/// When the team has more threads than processors, waiting threads yield at once instead of
+/// spinning, so an oversubscribed team (the determinism tests run 7 threads) still advances.
+/// One team at a time: the state is shared by every team of the process.
+class TeamBarrier {
+ public:
+  void wait(int team_size) {
+    const unsigned gen = generation_.load(std::memory_order_acquire);
+    if (arrived_.fetch_add(1, std::memory_order_acq_rel) == team_size - 1) {
+      arrived_.store(0, std::memory_order_relaxed);
+      generation_.store(gen + 1, std::memory_order_release);
+      return;
+    }
+    const bool oversubscribed = team_size > omp_get_num_procs();
+    int spins = 0;
+    while (generation_.load(std::memory_order_acquire) == gen) {
+      if (!oversubscribed && ++spins < kSpinsBeforeYield)
+        pause();
+      else
+        std::this_thread::yield();
+    }
+  }
+
+  static TeamBarrier& shared() {
+    static TeamBarrier barrier;
+    return barrier;
+  }
+
+ private:
+  // About 10 us of spinning, then yields: a busy machine (tests run two at a time) must not
+  // lose whole time slices to a spinning waiter.
+  static constexpr int kSpinsBeforeYield = 500;
+
+  static void pause() {
+#if defined(__x86_64__) || defined(__i386__)
+    _mm_pause();
+#endif
+  }
+
+  alignas(64) std::atomic<int> arrived_{0};
+  alignas(64) std::atomic<unsigned> generation_{0};
+};
+
+}  // namespace silodem
