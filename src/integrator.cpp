@@ -59,8 +59,8 @@ DriftReport kick_drift_range(ParticleStore& s, double dt, double g, double floor
 
 
 DriftReport kick_drift_share(ParticleStore& s, double dt, double g, double floor_y,
-                             bool pending_kick) {
-  const auto [lo, hi] = thread_share(static_cast<long>(s.size()));
+                             bool pending_kick, std::pair<long, long> share) {
+  const auto [lo, hi] = share;
   return pending_kick ? kick_drift_range<true>(s, dt, g, floor_y, lo, hi)
                       : kick_drift_range<false>(s, dt, g, floor_y, lo, hi);
 }
@@ -71,7 +71,8 @@ DriftReport kick_drift(ParticleStore& s, double dt, double g, double floor_y, bo
   DriftReport r;
 #pragma omp parallel
   {
-    const DriftReport mine = kick_drift_team(s, dt, g, floor_y, pending_kick);
+    const DriftReport mine =
+        kick_drift_team(s, dt, g, floor_y, pending_kick, thread_share(static_cast<long>(s.size())));
     if (omp_get_thread_num() == 0) r = mine;
   }
   return r;
@@ -90,12 +91,12 @@ PartialReport g_partial[kMaxTeam];
 }  // namespace
 
 DriftReport kick_drift_team(ParticleStore& s, double dt, double g, double floor_y,
-                            bool pending_kick) {
+                            bool pending_kick, std::pair<long, long> share) {
   const int nt = omp_get_num_threads();
-  if (nt == 1) return kick_drift_share(s, dt, g, floor_y, pending_kick);
+  if (nt == 1) return kick_drift_share(s, dt, g, floor_y, pending_kick, share);
   if (nt > kMaxTeam) {
     // A team larger than the slots: combine under a lock (rare, slower).
-    DriftReport mine = kick_drift_share(s, dt, g, floor_y, pending_kick);
+    DriftReport mine = kick_drift_share(s, dt, g, floor_y, pending_kick, share);
     static DriftReport shared;
     team_single([] { shared = DriftReport{}; });
 #pragma omp critical(silodem_drift_report)
@@ -108,7 +109,7 @@ DriftReport kick_drift_team(ParticleStore& s, double dt, double g, double floor_
     team_barrier();
     return mine;
   }
-  g_partial[omp_get_thread_num()].report = kick_drift_share(s, dt, g, floor_y, pending_kick);
+  g_partial[omp_get_thread_num()].report = kick_drift_share(s, dt, g, floor_y, pending_kick, share);
   team_barrier();
   // Max and integer sum: every thread gets the same value, whatever the order.
   DriftReport all;

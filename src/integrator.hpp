@@ -1,5 +1,6 @@
 #pragma once
 #include <span>
+#include <utility>
 
 #include "hooke_history.hpp"
 #include "particle_store.hpp"
@@ -21,11 +22,12 @@ struct DriftReport {
 /// Frozen particles have 1/m = 1/I = 0.
 DriftReport kick_drift(ParticleStore& s, double dt, double g, double floor_y, bool pending_kick);
 
-/// The same as a team function: every thread of the region calls it, does its static share
-/// and returns the combined report (after a barrier). Two calls need a barrier between them
-/// (the per-thread partial reports are reused).
+/// The same as a team function: every thread of the region calls it for its share
+/// [share.first, share.second) of the particles (the shares cover all, without overlap) and
+/// gets the combined report (after a barrier). Two calls need a barrier between them (the
+/// per-thread partial reports are reused).
 DriftReport kick_drift_team(ParticleStore& s, double dt, double g, double floor_y,
-                            bool pending_kick);
+                            bool pending_kick, std::pair<long, long> share);
 
 /// The second half-kick v += dt/2 f/m, w += dt/2 t/I on its own (to make the end-of-step
 /// state visible). Team function.

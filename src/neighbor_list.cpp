@@ -82,6 +82,9 @@ void NeighborList::build(const CellGrid& grid, const CellSort& cells, const Part
   const std::size_t n = store.size();
   const int nblocks = grid.num_blocks();
   owner.assign(cells.order.begin(), cells.order.end());
+  rows_in_storage_order = true;
+  for (std::size_t r = 0; r < owner.size(); ++r)
+    if (owner[r] != static_cast<Index>(r)) rows_in_storage_order = false;
   block_row_begin.resize(static_cast<std::size_t>(nblocks) + 1);
   for (int b = 0; b <= nblocks; ++b) block_row_begin[b] = cells.cell_begin[grid.first_key(b)];
   for (auto& c : colour_blocks) c.clear();

@@ -27,6 +27,7 @@ class NeighborList {
   std::vector<std::uint8_t> touch;
   std::vector<Index> block_row_begin;                          // rows of block b
   std::array<std::vector<int>, CellGrid::kNumColours> colour_blocks;  // non-empty blocks
+  bool rows_in_storage_order = false;  // owner[r] == r for every row (store in cell order)
 
   std::size_t num_rows() const { return owner.size(); }
   std::size_t num_pairs() const { return partner.size(); }

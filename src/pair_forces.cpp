@@ -1,6 +1,7 @@
 #include "pair_forces.hpp"
 
 #include "team_loop.hpp"
+#include "thread_blocks.hpp"
 
 #include <omp.h>
 
@@ -8,8 +9,6 @@
 
 #include <algorithm>
 #include <cstdint>
-#include <utility>
-#include <vector>
 
 namespace silodem {
 
@@ -198,43 +197,15 @@ void block_pairs(ParticleStore& s, NeighborList& list, const HookeParams& p, int
   }
 }
 
-/// Entries of block b.
-Index block_entries(const NeighborList& list, int b) {
-  return list.row_begin[list.block_row_begin[b + 1]] - list.row_begin[list.block_row_begin[b]];
-}
-
-/// This thread's blocks of one colour: a contiguous run holding about 1/nt of the colour's
-/// entries. Far-apart runs keep the threads off each other's cache lines (an interleaved,
-/// dynamic schedule ran 1.8x slower on 2 threads), and no result depends on the split.
-std::pair<std::size_t, std::size_t> entry_balanced_share(const NeighborList& list,
-                                                         const std::vector<int>& blocks) {
-  const long t = omp_get_thread_num(), nt = omp_get_num_threads();
-  if (nt == 1) return {0, blocks.size()};
-  long total = 0;
-  for (int b : blocks) total += block_entries(list, b);
-  // Block q goes to the thread whose share holds the middle of its entries.
-  std::size_t first = blocks.size(), last = blocks.size();
-  long before = 0;
-  for (std::size_t q = 0; q < blocks.size(); ++q) {
-    const long e = block_entries(list, blocks[q]);
-    const long owner = std::min(nt - 1, (2 * before + e) * nt / (2 * std::max(total, 1L)));
-    if (owner == t && first == blocks.size()) first = q;
-    if (owner > t) {
-      last = q;
-      break;
-    }
-    before += e;
-  }
-  if (first == blocks.size()) last = first;
-  return {first, last};
-}
-
 template <bool UpdateHistory>
 void all_colours(ParticleStore& s, NeighborList& list, const HookeParams& p) {
+  const BlockRun run = thread_block_run(list, omp_get_thread_num(), omp_get_num_threads());
   for (const auto& blocks : list.colour_blocks) {
     if (blocks.empty()) continue;
-    const auto [first, last] = entry_balanced_share(list, blocks);
-    for (std::size_t q = first; q < last; ++q) block_pairs<UpdateHistory>(s, list, p, blocks[q]);
+    // This thread's blocks of the colour (the lists are in block order).
+    const auto first = std::lower_bound(blocks.begin(), blocks.end(), run.first);
+    const auto last = std::lower_bound(first, blocks.end(), run.last);
+    for (auto b = first; b != last; ++b) block_pairs<UpdateHistory>(s, list, p, *b);
     // Colours run one after another.
     team_barrier();
   }

@@ -12,6 +12,7 @@
 #include "integrator.hpp"
 #include "pair_forces.hpp"
 #include "team_loop.hpp"
+#include "thread_blocks.hpp"
 
 namespace silodem {
 
@@ -170,8 +171,11 @@ void Simulation::step() {
   DriftReport drift;
   // One parallel region per step: kick-drift, (rarely) rebuild, pair and wall forces.
   run_team(parallel_step(), [&] {
-    const DriftReport mine = kick_drift_team(store_, p.dt, gravity(), params_.scene.floor_y, pending);
-    if (omp_get_thread_num() == 0) drift = mine;
+    const int t = omp_get_thread_num(), nt = omp_get_num_threads();
+    // The particles of this thread's pair blocks: they stay in its cache between phases.
+    const DriftReport mine = kick_drift_team(store_, p.dt, gravity(), params_.scene.floor_y,
+                                             pending, thread_particle_share(list_, store_.size(), t, nt));
+    if (t == 0) drift = mine;
     // Serial inside the region (nested regions run on one thread): rebuilds are rare.
     if (every_step || mine.max_disp_sq > half_skin * half_skin) team_single([&] { rebuild(); });
     accumulate_pair_forces(store_, list_, p, true);

@@ -1,0 +1,53 @@
+#include "thread_blocks.hpp"
+
+#include <algorithm>
+
+namespace silodem {
+
+namespace {
+
+long block_entries(const NeighborList& list, int b) {
+  return list.row_begin[list.block_row_begin[b + 1]] - list.row_begin[list.block_row_begin[b]];
+}
+
+}  // namespace
+
+BlockRun thread_block_run(const NeighborList& list, int t, int nt) {
+  const int nblocks = static_cast<int>(list.block_row_begin.size()) - 1;
+  if (nt <= 1 || nblocks <= 0) return {0, std::max(nblocks, 0)};
+  const long total = std::max<long>(list.row_begin.empty() ? 0 : list.row_begin.back(), 1);
+  // Block b goes to the thread whose share of the entries holds the block's middle entry;
+  // owners never decrease with b, so each thread's blocks are contiguous.
+  BlockRun run{nblocks, nblocks};
+  long before = 0;
+  bool started = false;
+  for (int b = 0; b < nblocks; ++b) {
+    const long e = block_entries(list, b);
+    const long owner = std::min<long>(nt - 1, (2 * before + e) * nt / (2 * total));
+    if (owner >= t && !started) {
+      run.first = b;
+      started = true;
+    }
+    if (owner > t) {
+      run.last = b;
+      break;
+    }
+    before += e;
+  }
+  if (!started) run.first = run.last = nblocks;
+  return run;
+}
+
+std::pair<long, long> thread_particle_share(const NeighborList& list, std::size_t n, int t,
+                                            int nt) {
+  const long total = static_cast<long>(n);
+  if (nt <= 1) return {0, total};
+  if (!list.rows_in_storage_order || list.num_rows() != n)
+    return {total * t / nt, total * (t + 1) / nt};
+  const BlockRun run = thread_block_run(list, t, nt);
+  const long lo = t == 0 ? 0 : list.block_row_begin[run.first];
+  const long hi = t == nt - 1 ? total : list.block_row_begin[run.last];
+  return {lo, hi};
+}
+
+}  // namespace silodem

@@ -1,0 +1,23 @@
+#pragma once
+#include <cstddef>
+#include <utility>
+
+#include "neighbor_list.hpp"
+
+namespace silodem {
+
+/// The blocks [first, last) thread t of nt works on in every colour: one contiguous run with
+/// about 1/nt of the list's entries. Runs far apart keep threads off each other's cache
+/// lines, and the same run in the integrator keeps a thread on the particles it wrote. Which
+/// thread takes a block never changes a result (blocks of one colour are independent).
+struct BlockRun {
+  int first = 0, last = 0;
+};
+BlockRun thread_block_run(const NeighborList& list, int t, int nt);
+
+/// The storage range of the particles of thread t's run when the store is in the list's row
+/// order (after a re-sort), else an even split of n: the integrator's share.
+std::pair<long, long> thread_particle_share(const NeighborList& list, std::size_t n, int t,
+                                            int nt);
+
+}  // namespace silodem
