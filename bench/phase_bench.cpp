@@ -96,7 +96,7 @@ void BM_Integrate(benchmark::State& state) {
   const auto& p = sim.params();
   for (auto _ : state) {
     // dt = 0 keeps the state fixed; the work is that of a real step's two passes.
-    benchmark::DoNotOptimize(kick_drift(copy, 0.0, p.scene.g, p.scene.floor_y, true));
+    benchmark::DoNotOptimize(kick_drift(copy, 0.0, p.scene.g, WatchLines{p.scene.floor_y, p.domain.y_lo - 2.0}, true));
   }
   per_particle(state, sim);
 }

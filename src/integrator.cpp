@@ -13,8 +13,8 @@ namespace {
 
 /// Kick-drift of particles [lo, hi); returns that range's report.
 template <bool PendingKick>
-DriftReport kick_drift_range(ParticleStore& s, double dt, double g, double floor_y, long lo,
-                             long hi) {
+DriftReport kick_drift_range(ParticleStore& s, double dt, double g, const WatchLines& lines,
+                             long lo, long hi) {
   const double dth = 0.5 * dt;
   double* __restrict x = s.x.data();
   double* __restrict y = s.y.data();
@@ -29,9 +29,11 @@ DriftReport kick_drift_range(ParticleStore& s, double dt, double g, double floor
   const double* __restrict ii = s.inv_inertia.data();
   const double* __restrict xb = s.x_build.data();
   const double* __restrict yb = s.y_build.data();
+  const std::uint8_t* __restrict exited = s.exited.data();
+  const double exit_y = lines.exit_y, removal_y = lines.removal_y;
   double dmax = 0.0;
-  long below = 0;
-#pragma omp simd reduction(max : dmax) reduction(+ : below)
+  long new_exits = 0, below_removal = 0;
+#pragma omp simd reduction(max : dmax) reduction(+ : new_exits, below_removal)
   for (long i = lo; i < hi; ++i) {
     const double dtfm = dth * im[i];
     const double dtir = dth * ii[i];
@@ -52,27 +54,30 @@ DriftReport kick_drift_range(ParticleStore& s, double dt, double g, double floor
     const double ddx = x[i] - xb[i], ddy = y[i] - yb[i];
     const double d2 = ddx * ddx + ddy * ddy;
     dmax = d2 > dmax ? d2 : dmax;
-    below += y[i] < floor_y ? 1 : 0;
+    const bool mobile = im[i] != 0.0;
+    new_exits += mobile && exited[i] == 0 && y[i] < exit_y ? 1 : 0;
+    below_removal += mobile && y[i] < removal_y ? 1 : 0;
   }
-  return {dmax, below};
+  return {dmax, new_exits, below_removal};
 }
 
 
-DriftReport kick_drift_share(ParticleStore& s, double dt, double g, double floor_y,
+DriftReport kick_drift_share(ParticleStore& s, double dt, double g, const WatchLines& lines,
                              bool pending_kick, std::pair<long, long> share) {
   const auto [lo, hi] = share;
-  return pending_kick ? kick_drift_range<true>(s, dt, g, floor_y, lo, hi)
-                      : kick_drift_range<false>(s, dt, g, floor_y, lo, hi);
+  return pending_kick ? kick_drift_range<true>(s, dt, g, lines, lo, hi)
+                      : kick_drift_range<false>(s, dt, g, lines, lo, hi);
 }
 
 }  // namespace
 
-DriftReport kick_drift(ParticleStore& s, double dt, double g, double floor_y, bool pending_kick) {
+DriftReport kick_drift(ParticleStore& s, double dt, double g, const WatchLines& lines,
+                       bool pending_kick) {
   DriftReport r;
 #pragma omp parallel
   {
     const DriftReport mine =
-        kick_drift_team(s, dt, g, floor_y, pending_kick, thread_share(static_cast<long>(s.size())));
+        kick_drift_team(s, dt, g, lines, pending_kick, thread_share(static_cast<long>(s.size())));
     if (omp_get_thread_num() == 0) r = mine;
   }
   return r;
@@ -90,32 +95,34 @@ PartialReport g_partial[kMaxTeam];
 
 }  // namespace
 
-DriftReport kick_drift_team(ParticleStore& s, double dt, double g, double floor_y,
+DriftReport kick_drift_team(ParticleStore& s, double dt, double g, const WatchLines& lines,
                             bool pending_kick, std::pair<long, long> share) {
   const int nt = omp_get_num_threads();
-  if (nt == 1) return kick_drift_share(s, dt, g, floor_y, pending_kick, share);
+  if (nt == 1) return kick_drift_share(s, dt, g, lines, pending_kick, share);
   if (nt > kMaxTeam) {
     // A team larger than the slots: combine under a lock (rare, slower).
-    DriftReport mine = kick_drift_share(s, dt, g, floor_y, pending_kick, share);
+    DriftReport mine = kick_drift_share(s, dt, g, lines, pending_kick, share);
     static DriftReport shared;
     team_single([] { shared = DriftReport{}; });
 #pragma omp critical(silodem_drift_report)
     {
       shared.max_disp_sq = std::max(shared.max_disp_sq, mine.max_disp_sq);
-      shared.below_floor += mine.below_floor;
+      shared.new_exits += mine.new_exits;
+      shared.below_removal += mine.below_removal;
     }
     team_barrier();
     mine = shared;
     team_barrier();
     return mine;
   }
-  g_partial[omp_get_thread_num()].report = kick_drift_share(s, dt, g, floor_y, pending_kick, share);
+  g_partial[omp_get_thread_num()].report = kick_drift_share(s, dt, g, lines, pending_kick, share);
   team_barrier();
   // Max and integer sum: every thread gets the same value, whatever the order.
   DriftReport all;
   for (int t = 0; t < nt; ++t) {
     all.max_disp_sq = std::max(all.max_disp_sq, g_partial[t].report.max_disp_sq);
-    all.below_floor += g_partial[t].report.below_floor;
+    all.new_exits += g_partial[t].report.new_exits;
+    all.below_removal += g_partial[t].report.below_removal;
   }
   return all;
 }

@@ -9,10 +9,18 @@
 
 namespace silodem {
 
-/// What the first half-step saw, for the rebuild decision and the exit check.
+/// Heights the first half-step watches: where a grain exits and where it is taken out.
+struct WatchLines {
+  double exit_y = 0;     // the floor line: a grain whose centre passes it has exited
+  double removal_y = 0;  // below it a grain is recirculated (or dropped, without recirculation)
+};
+
+/// What the first half-step saw, for the rebuild decision and the exit check. The counts let
+/// the step skip its serial scans of all particles when nothing crossed a line.
 struct DriftReport {
   double max_disp_sq = 0;  // largest squared displacement since the last list build
-  long below_floor = 0;    // particles whose centre is below the floor line
+  long new_exits = 0;      // mobile grains below the exit line not yet marked exited
+  long below_removal = 0;  // mobile grains below the removal line
 };
 
 /// First half of velocity Verlet (nve/sphere): v += dt/2 f/m, x += dt v, w += dt/2 t/I;
@@ -20,13 +28,14 @@ struct DriftReport {
 /// accumulation. With `pending_kick`, the previous step's second half-kick (same f) is
 /// applied first, in the same pass and with the same arithmetic as a separate pass.
 /// Frozen particles have 1/m = 1/I = 0.
-DriftReport kick_drift(ParticleStore& s, double dt, double g, double floor_y, bool pending_kick);
+DriftReport kick_drift(ParticleStore& s, double dt, double g, const WatchLines& lines,
+                       bool pending_kick);
 
 /// The same as a team function: every thread of the region calls it for its share
 /// [share.first, share.second) of the particles (the shares cover all, without overlap) and
 /// gets the combined report (after a barrier). Two calls need a barrier between them (the
 /// per-thread partial reports are reused).
-DriftReport kick_drift_team(ParticleStore& s, double dt, double g, double floor_y,
+DriftReport kick_drift_team(ParticleStore& s, double dt, double g, const WatchLines& lines,
                             bool pending_kick, std::pair<long, long> share);
 
 /// The second half-kick v += dt/2 f/m, w += dt/2 t/I on its own (to make the end-of-step

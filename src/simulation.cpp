@@ -168,12 +168,13 @@ void Simulation::step() {
   const double half_skin = 0.5 * params_.neighbor.skin;
   const bool every_step = params_.neighbor.resort == ResortPolicy::kEveryStep;
   const bool pending = kick_pending_;
+  const WatchLines lines = watch_lines();
   DriftReport drift;
   // One parallel region per step: kick-drift, (rarely) rebuild, pair and wall forces.
   run_team(parallel_step(), [&] {
     const int t = omp_get_thread_num(), nt = omp_get_num_threads();
     // The particles of this thread's pair blocks: they stay in its cache between phases.
-    const DriftReport mine = kick_drift_team(store_, p.dt, gravity(), params_.scene.floor_y,
+    const DriftReport mine = kick_drift_team(store_, p.dt, gravity(), lines,
                                              pending, thread_particle_share(list_, store_.size(), t, nt));
     if (t == 0) drift = mine;
     // Serial inside the region (nested regions run on one thread): rebuilds are rare.
@@ -183,22 +184,34 @@ void Simulation::step() {
   });
   kick_pending_ = true;
   ++step_;
-  detect_exits_and_recirculate(drift.below_floor);
+  detect_exits_and_recirculate(drift);
 }
 
-void Simulation::detect_exits_and_recirculate(long below_floor) {
-  exits_.clear();
-  if (below_floor == 0) return;
+WatchLines Simulation::watch_lines() const {
   const SceneGeometry& sc = params_.scene;
-  for (std::size_t i = 0; i < store_.size(); ++i) {
-    if (store_.frozen[i] || store_.exited[i] || !(store_.y[i] < sc.floor_y)) continue;
-    const int k = sc.orifice_at(store_.x[i]);
-    if (k < 0) continue;
-    store_.exited[i] = 1;
-    exits_.push_back({store_.id[i], k, store_.x[i]});
+  const double removal_y = params_.recirculation.enabled ? sc.floor_y - params_.recirculation.depth
+                                                         : lost_below_y();
+  return {sc.floor_y, removal_y};
+}
+
+double Simulation::lost_below_y() const { return params_.domain.y_lo - 2.0; }
+
+void Simulation::detect_exits_and_recirculate(const DriftReport& drift) {
+  exits_.clear();
+  const SceneGeometry& sc = params_.scene;
+  // The scans below visit every particle: only when the drift saw a grain cross a line.
+  if (drift.new_exits > 0) {
+    for (std::size_t i = 0; i < store_.size(); ++i) {
+      if (store_.frozen[i] || store_.exited[i] || !(store_.y[i] < sc.floor_y)) continue;
+      const int k = sc.orifice_at(store_.x[i]);
+      if (k < 0) continue;
+      store_.exited[i] = 1;
+      exits_.push_back({store_.id[i], k, store_.x[i]});
+    }
+    std::sort(exits_.begin(), exits_.end(),
+              [](const ExitEvent& a, const ExitEvent& b) { return a.id < b.id; });
   }
-  std::sort(exits_.begin(), exits_.end(),
-            [](const ExitEvent& a, const ExitEvent& b) { return a.id < b.id; });
+  if (drift.below_removal == 0) return;
   recirculator_.apply(store_, list_, sc, params_.recirculation);
   if (!params_.recirculation.enabled) drop_lost_grains();
 }
@@ -206,7 +219,7 @@ void Simulation::detect_exits_and_recirculate(long below_floor) {
 void Simulation::drop_lost_grains() {
   // Without recirculation, grains that fell out of the grid would pile up in its clamped
   // bottom cells (quadratic list builds): they are taken out of the run.
-  const double lost_below = params_.domain.y_lo - 2.0;
+  const double lost_below = lost_below_y();
   std::vector<std::uint8_t> drop(store_.size(), 0);
   bool any = false;
   for (std::size_t i = 0; i < store_.size(); ++i)

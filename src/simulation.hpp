@@ -7,6 +7,7 @@
 #include "cell_grid.hpp"
 #include "cell_sort.hpp"
 #include "hooke_history.hpp"
+#include "integrator.hpp"
 #include "neighbor_list.hpp"
 #include "particle_store.hpp"
 #include "recirculation.hpp"
@@ -95,7 +96,11 @@ class Simulation {
   void rebuild();
 
  private:
-  void detect_exits_and_recirculate(long below_floor);
+  /// The exit line and the line below which grains are recirculated or dropped.
+  WatchLines watch_lines() const;
+  /// Grains below this fell out of the grid (dropped when recirculation is off).
+  double lost_below_y() const;
+  void detect_exits_and_recirculate(const DriftReport& drift);
   void drop_lost_grains();
   /// rebuild(), where prior_index[i] is the index particle i had when the list was built.
   void rebuild_from(std::span<const Index> prior_index);
