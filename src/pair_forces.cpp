@@ -23,8 +23,9 @@ constexpr int kLanes = 8;
 /// writes everything it has already loaded (indices, centre distance, radii, per-pair
 /// values); evaluation gathers only the velocities and spins.
 struct ContactBatch {
-  alignas(64) Index k[kBatch + kLanes];
-  alignas(64) Index i[kBatch + kLanes], j[kBatch + kLanes];
+  // Indices are compacted 16 at a time: 16 entries of slack.
+  alignas(64) Index k[kBatch + 2 * kLanes];
+  alignas(64) Index i[kBatch + 2 * kLanes], j[kBatch + 2 * kLanes];
   alignas(64) double dx[kBatch + kLanes], dy[kBatch + kLanes];
   alignas(64) double ri[kBatch + kLanes], rj[kBatch + kLanes];
   alignas(64) double meff[kBatch + kLanes];
@@ -70,43 +71,65 @@ int select_contacts(const ParticleStore& s, NeighborList& list, Index k0, Index 
   const int n = k1 - k0;
   int nc = 0;
 #if defined(__AVX512F__) && defined(__AVX512BW__) && defined(__AVX512VL__)
-  const __m256i lane = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
   const __m512d zero = _mm512_setzero_pd();
   // Gathers with an explicit zero source (the plain form trips g++ 12's uninitialised check).
   const auto gather = [&](__m256i idx, const double* base) {
     return _mm512_mask_i32gather_pd(zero, 0xff, idx, base, 8);
   };
-  for (int q = 0; q < n; q += kLanes) {
+  const __m512i lane16 = _mm512_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15);
+  // The lower or upper 8 indices (masked forms: the plain ones trip the same check).
+  const auto half = [](__m512i v, int h) {
+    return h == 0 ? _mm512_maskz_extracti64x4_epi64(0xf, v, 0)
+                  : _mm512_maskz_extracti64x4_epi64(0xf, v, 1);
+  };
+  // Two groups of 8 per iteration: the indices are compacted 16 at a time.
+  for (int q = 0; q < n; q += 2 * kLanes) {
     const Index k = k0 + q;
-    const __mmask8 live = q + kLanes <= n ? 0xff : static_cast<__mmask8>((1u << (n - q)) - 1);
+    const int left = n - q;
+    const __mmask16 live =
+        left >= 2 * kLanes ? 0xffff : static_cast<__mmask16>((1u << left) - 1);
     // Dead lanes read particle 0: valid, and masked out below.
-    const __m256i vi = _mm256_maskz_loadu_epi32(live, owner + k);
-    const __m256i vj = _mm256_maskz_loadu_epi32(live, partner + k);
-    const __m512d dx = _mm512_sub_pd(gather(vi, x), gather(vj, x));
-    const __m512d dy = _mm512_sub_pd(gather(vi, y), gather(vj, y));
-    const __m512d ri = gather(vi, rad);
-    const __m512d rj = gather(vj, rad);
-    const __m512d radsum = _mm512_add_pd(ri, rj);
-    const __m512d rsq = _mm512_add_pd(_mm512_mul_pd(dx, dx), _mm512_mul_pd(dy, dy));
-    const __mmask8 t = _mm512_cmp_pd_mask(rsq, _mm512_mul_pd(radsum, radsum), _CMP_LT_OQ) & live;
-    const __m128i was8 = _mm_maskz_loadu_epi8(live, was + k);
+    const __m512i vi16 = _mm512_maskz_loadu_epi32(live, owner + k);
+    const __m512i vj16 = _mm512_maskz_loadu_epi32(live, partner + k);
+    __mmask16 t16 = 0;
+    __m512d dxs[2], dys[2], ris[2], rjs[2];
+    for (int h = 0; h < 2; ++h) {
+      const __m256i vi = half(vi16, h);
+      const __m256i vj = half(vj16, h);
+      dxs[h] = _mm512_sub_pd(gather(vi, x), gather(vj, x));
+      dys[h] = _mm512_sub_pd(gather(vi, y), gather(vj, y));
+      ris[h] = gather(vi, rad);
+      rjs[h] = gather(vj, rad);
+      const __m512d radsum = _mm512_add_pd(ris[h], rjs[h]);
+      const __m512d rsq =
+          _mm512_add_pd(_mm512_mul_pd(dxs[h], dxs[h]), _mm512_mul_pd(dys[h], dys[h]));
+      const __mmask8 th = _mm512_cmp_pd_mask(rsq, _mm512_mul_pd(radsum, radsum), _CMP_LT_OQ);
+      t16 |= static_cast<__mmask16>(th) << (8 * h);
+    }
+    t16 &= live;
+    const __m128i was16 = _mm_maskz_loadu_epi8(live, was + k);
     // Only a pair that touched last time can have a history to zero.
-    const __mmask8 stopped = _mm_cmpneq_epi8_mask(was8, _mm_setzero_si128()) & ~t & live;
-    _mm512_mask_storeu_pd(hx + k, stopped, zero);
-    _mm512_mask_storeu_pd(hy + k, stopped, zero);
-    _mm_mask_storeu_epi8(was + k, live, _mm_maskz_mov_epi8(t, _mm_set1_epi8(1)));
-    _mm256_storeu_si256(reinterpret_cast<__m256i*>(b.k + nc),
-                        _mm256_maskz_compress_epi32(t, _mm256_add_epi32(_mm256_set1_epi32(k), lane)));
-    _mm256_storeu_si256(reinterpret_cast<__m256i*>(b.i + nc), _mm256_maskz_compress_epi32(t, vi));
-    _mm256_storeu_si256(reinterpret_cast<__m256i*>(b.j + nc), _mm256_maskz_compress_epi32(t, vj));
-    _mm512_storeu_pd(b.dx + nc, _mm512_maskz_compress_pd(t, dx));
-    _mm512_storeu_pd(b.dy + nc, _mm512_maskz_compress_pd(t, dy));
-    _mm512_storeu_pd(b.ri + nc, _mm512_maskz_compress_pd(t, ri));
-    _mm512_storeu_pd(b.rj + nc, _mm512_maskz_compress_pd(t, rj));
-    _mm512_storeu_pd(b.meff + nc, _mm512_maskz_compress_pd(t, _mm512_maskz_loadu_pd(t, meff + k)));
-    _mm512_storeu_pd(b.hx + nc, _mm512_maskz_compress_pd(t, _mm512_maskz_loadu_pd(t, hx + k)));
-    _mm512_storeu_pd(b.hy + nc, _mm512_maskz_compress_pd(t, _mm512_maskz_loadu_pd(t, hy + k)));
-    nc += __builtin_popcount(t);
+    const __mmask16 stopped = _mm_cmpneq_epi8_mask(was16, _mm_setzero_si128()) & ~t16 & live;
+    _mm512_mask_storeu_pd(hx + k, static_cast<__mmask8>(stopped), zero);
+    _mm512_mask_storeu_pd(hy + k, static_cast<__mmask8>(stopped), zero);
+    _mm512_mask_storeu_pd(hx + k + kLanes, static_cast<__mmask8>(stopped >> 8), zero);
+    _mm512_mask_storeu_pd(hy + k + kLanes, static_cast<__mmask8>(stopped >> 8), zero);
+    _mm_mask_storeu_epi8(was + k, live, _mm_maskz_mov_epi8(t16, _mm_set1_epi8(1)));
+    _mm512_storeu_si512(b.k + nc, _mm512_maskz_compress_epi32(t16, _mm512_add_epi32(_mm512_set1_epi32(k), lane16)));
+    _mm512_storeu_si512(b.i + nc, _mm512_maskz_compress_epi32(t16, vi16));
+    _mm512_storeu_si512(b.j + nc, _mm512_maskz_compress_epi32(t16, vj16));
+    for (int h = 0; h < 2; ++h) {
+      const __mmask8 t = static_cast<__mmask8>(t16 >> (8 * h));
+      const Index kh = k + kLanes * h;
+      _mm512_storeu_pd(b.dx + nc, _mm512_maskz_compress_pd(t, dxs[h]));
+      _mm512_storeu_pd(b.dy + nc, _mm512_maskz_compress_pd(t, dys[h]));
+      _mm512_storeu_pd(b.ri + nc, _mm512_maskz_compress_pd(t, ris[h]));
+      _mm512_storeu_pd(b.rj + nc, _mm512_maskz_compress_pd(t, rjs[h]));
+      _mm512_storeu_pd(b.meff + nc, _mm512_maskz_compress_pd(t, _mm512_maskz_loadu_pd(t, meff + kh)));
+      _mm512_storeu_pd(b.hx + nc, _mm512_maskz_compress_pd(t, _mm512_maskz_loadu_pd(t, hx + kh)));
+      _mm512_storeu_pd(b.hy + nc, _mm512_maskz_compress_pd(t, _mm512_maskz_loadu_pd(t, hy + kh)));
+      nc += __builtin_popcount(t);
+    }
   }
 #else
   for (int q = 0; q < n; ++q) {
