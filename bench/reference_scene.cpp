@@ -24,17 +24,8 @@ double cpu_seconds() {
 
 /// Bytes held by the store and the neighbour list (capacities), per particle.
 double bytes_per_particle(const silodem::Simulation& sim) {
-  const auto& s = sim.store();
-  const auto& l = sim.list();
-  auto bytes = [](const auto& v) { return static_cast<double>(v.capacity() * sizeof(v[0])); };
-  double b = bytes(s.id) + bytes(s.frozen) + bytes(s.exited);
-  for (const auto* a : {&s.x, &s.y, &s.vx, &s.vy, &s.omega, &s.fx, &s.fy, &s.torque, &s.radius,
-                        &s.mass, &s.inv_mass, &s.inv_inertia, &s.wall_sx, &s.wall_sy, &s.floor_sx,
-                        &s.floor_sy, &s.x_build, &s.y_build})
-    b += bytes(*a);
-  b += bytes(l.owner) + bytes(l.row_begin) + bytes(l.partner) + bytes(l.pair_owner) +
-       bytes(l.meff) + bytes(l.hist_x) + bytes(l.hist_y) + bytes(l.touch);
-  return b / static_cast<double>(s.size());
+  return static_cast<double>(sim.store().bytes() + sim.list().bytes()) /
+         static_cast<double>(sim.store().size());
 }
 
 }  // namespace

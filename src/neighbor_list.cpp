@@ -76,6 +76,14 @@ std::array<double, 2> NeighborList::history(Index i, Index j) const {
   return lookup(*this, rows, i, j);
 }
 
+std::size_t NeighborList::bytes() const {
+  auto b = [](const auto& v) { return v.capacity() * sizeof(v[0]); };
+  std::size_t colours = 0;
+  for (const auto& c : colour_blocks) colours += b(c);
+  return b(owner) + b(row_begin) + b(partner) + b(pair_owner) + b(meff) + b(radius_i) +
+         b(radius_j) + b(hist_x) + b(hist_y) + b(touch) + b(block_row_begin) + colours;
+}
+
 void NeighborList::build(const CellGrid& grid, const CellSort& cells, const ParticleStore& store,
                          double skin, const NeighborList& old, std::span<const Index> old_index,
                          bool parallel) {
@@ -104,6 +112,8 @@ void NeighborList::build(const CellGrid& grid, const CellSort& cells, const Part
   partner.resize(pairs);
   pair_owner.resize(pairs);
   meff.resize(pairs);
+  radius_i.resize(pairs);
+  radius_j.resize(pairs);
   hist_x.resize(pairs);
   hist_y.resize(pairs);
   // Place, carrying history by pair identity.
@@ -121,6 +131,8 @@ void NeighborList::build(const CellGrid& grid, const CellSort& cells, const Part
       // LAMMPS's effective mass: a frozen partner counts as infinitely heavy.
       const double mi = store.mass[i], mj = store.mass[j];
       meff[k] = store.frozen[i] ? mj : (store.frozen[j] ? mi : mi * mj / (mi + mj));
+      radius_i[k] = store.radius[i];
+      radius_j[k] = store.radius[j];
       const auto h = old_index.empty() ? std::array<double, 2>{0.0, 0.0}
                                        : lookup(old, old_row, old_index[i], old_index[j]);
       hist_x[k] = h[0];

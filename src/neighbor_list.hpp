@@ -22,6 +22,8 @@ class NeighborList {
   std::vector<Index> partner;    // storage index of j
   std::vector<Index> pair_owner; // storage index of i (the row's owner), per entry
   std::vector<double> meff;      // LAMMPS effective mass of the pair (constant per pair)
+  // Radii of i and j, per entry: contiguous loads in the force pass instead of two gathers.
+  std::vector<double> radius_i, radius_j;
   std::vector<double> hist_x, hist_y;
   // 1 if the entry touched when last evaluated (0 guarantees a zero history).
   std::vector<std::uint8_t> touch;
@@ -31,6 +33,8 @@ class NeighborList {
 
   std::size_t num_rows() const { return owner.size(); }
   std::size_t num_pairs() const { return partner.size(); }
+  /// Bytes held by the arrays (capacities).
+  std::size_t bytes() const;
 
   /// Builds from a cell sort of the current positions. Pairs with r <= R_i + R_j + skin are
   /// listed (frozen-frozen pairs never). History is carried over from `old` for pairs present

@@ -61,7 +61,8 @@ int select_contacts(const ParticleStore& s, NeighborList& list, Index k0, Index 
                     ContactBatch& b) {
   const double* __restrict x = s.x.data();
   const double* __restrict y = s.y.data();
-  const double* __restrict rad = s.radius.data();
+  const double* __restrict rad_i = list.radius_i.data();
+  const double* __restrict rad_j = list.radius_j.data();
   const Index* __restrict partner = list.partner.data();
   const Index* __restrict owner = list.pair_owner.data();
   const double* __restrict meff = list.meff.data();
@@ -98,8 +99,9 @@ int select_contacts(const ParticleStore& s, NeighborList& list, Index k0, Index 
       const __m256i vj = half(vj16, h);
       dxs[h] = _mm512_sub_pd(gather(vi, x), gather(vj, x));
       dys[h] = _mm512_sub_pd(gather(vi, y), gather(vj, y));
-      ris[h] = gather(vi, rad);
-      rjs[h] = gather(vj, rad);
+      const __mmask8 live_h = static_cast<__mmask8>(live >> (8 * h));
+      ris[h] = _mm512_maskz_loadu_pd(live_h, rad_i + k + kLanes * h);
+      rjs[h] = _mm512_maskz_loadu_pd(live_h, rad_j + k + kLanes * h);
       const __m512d radsum = _mm512_add_pd(ris[h], rjs[h]);
       const __m512d rsq =
           _mm512_add_pd(_mm512_mul_pd(dxs[h], dxs[h]), _mm512_mul_pd(dys[h], dys[h]));
@@ -136,7 +138,7 @@ int select_contacts(const ParticleStore& s, NeighborList& list, Index k0, Index 
     const Index k = k0 + q;
     const Index i = owner[k], j = partner[k];
     const double dx = x[i] - x[j], dy = y[i] - y[j];
-    const double radsum = rad[i] + rad[j];
+    const double radsum = rad_i[k] + rad_j[k];
     const bool t = dx * dx + dy * dy < radsum * radsum;
     if (!t && was[k]) {
       hx[k] = 0.0;
@@ -149,8 +151,8 @@ int select_contacts(const ParticleStore& s, NeighborList& list, Index k0, Index 
     b.j[nc] = j;
     b.dx[nc] = dx;
     b.dy[nc] = dy;
-    b.ri[nc] = rad[i];
-    b.rj[nc] = rad[j];
+    b.ri[nc] = rad_i[k];
+    b.rj[nc] = rad_j[k];
     b.meff[nc] = meff[k];
     b.hx[nc] = hx[k];
     b.hy[nc] = hy[k];

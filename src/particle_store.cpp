@@ -118,4 +118,13 @@ std::size_t ParticleStore::mobile_count() const {
   return static_cast<std::size_t>(std::count(frozen.begin(), frozen.end(), 0));
 }
 
+std::size_t ParticleStore::bytes() const {
+  auto b = [](const auto& v) { return v.capacity() * sizeof(v[0]); };
+  std::size_t total = b(id) + b(frozen) + b(exited);
+  for (const auto* a : {&x, &y, &vx, &vy, &omega, &fx, &fy, &torque, &radius, &mass, &inv_mass,
+                        &inv_inertia, &wall_sx, &wall_sy, &floor_sx, &floor_sy, &x_build, &y_build})
+    total += b(*a);
+  return total;
+}
+
 }  // namespace silodem

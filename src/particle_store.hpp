@@ -37,6 +37,8 @@ class ParticleStore {
   std::vector<Index> index_of_id() const;
   ParticleId max_id() const;
   std::size_t mobile_count() const;
+  /// Bytes held by the arrays (capacities).
+  std::size_t bytes() const;
 
   // Identity and kind.
   std::vector<ParticleId> id;
