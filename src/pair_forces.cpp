@@ -14,8 +14,9 @@ namespace silodem {
 
 namespace {
 
-/// Entries handled per batch: the batch's scratch arrays stay in L1.
-constexpr int kBatch = 256;
+/// Entries handled per batch (about one block column of the reference scene): measured best
+/// among 128, 256, 384 and 512 (bench/RESULTS.md), although the scratch arrays exceed L1.
+constexpr int kBatch = 512;
 /// SIMD width the evaluation is padded to (8 doubles: AVX-512; a multiple of narrower ones).
 constexpr int kLanes = 8;
 
