@@ -19,20 +19,23 @@ namespace {
 constexpr int kBatch = 512;
 /// SIMD width the evaluation is padded to (8 doubles: AVX-512; a multiple of narrower ones).
 constexpr int kLanes = 8;
+/// The evaluation is padded to 16 lanes: g++ vectorises it 16 at a time (32-bit indices), and
+/// a remainder of 8 would run as scalar code.
+constexpr int kPad = 16;
 
 /// Contacts of one batch in contiguous arrays, so the force law runs as SIMD. Selection
 /// writes everything it has already loaded (indices, centre distance, radii, per-pair
 /// values); evaluation gathers only the velocities and spins.
 struct ContactBatch {
   // Indices are compacted 16 at a time: 16 entries of slack.
-  alignas(64) Index k[kBatch + 2 * kLanes];
-  alignas(64) Index i[kBatch + 2 * kLanes], j[kBatch + 2 * kLanes];
-  alignas(64) double dx[kBatch + kLanes], dy[kBatch + kLanes];
-  alignas(64) double ri[kBatch + kLanes], rj[kBatch + kLanes];
-  alignas(64) double meff[kBatch + kLanes];
-  alignas(64) double hx[kBatch + kLanes], hy[kBatch + kLanes];
-  alignas(64) double fx[kBatch + kLanes], fy[kBatch + kLanes];
-  alignas(64) double ti[kBatch + kLanes], tj[kBatch + kLanes];
+  alignas(64) Index k[kBatch + kPad];
+  alignas(64) Index i[kBatch + kPad], j[kBatch + kPad];
+  alignas(64) double dx[kBatch + kPad], dy[kBatch + kPad];
+  alignas(64) double ri[kBatch + kPad], rj[kBatch + kPad];
+  alignas(64) double meff[kBatch + kPad];
+  alignas(64) double hx[kBatch + kPad], hy[kBatch + kPad];
+  alignas(64) double fx[kBatch + kPad], fy[kBatch + kPad];
+  alignas(64) double ti[kBatch + kPad], tj[kBatch + kPad];
 };
 
 thread_local ContactBatch t_batch;
@@ -41,7 +44,7 @@ thread_local ContactBatch t_batch;
 /// scattered).
 void pad_batch(ContactBatch& b, int nc) {
   if (nc == 0) return;
-  for (int c = nc; c < nc + kLanes; ++c) {
+  for (int c = nc; c < nc + kPad; ++c) {
     b.k[c] = b.k[0];
     b.i[c] = b.i[0];
     b.j[c] = b.j[0];
@@ -170,9 +173,9 @@ void evaluate_contacts(const ParticleStore& s, const HookeParams& p, int nc, Con
   const double* __restrict vx = s.vx.data();
   const double* __restrict vy = s.vy.data();
   const double* __restrict w = s.omega.data();
-  const int padded = (nc + kLanes - 1) / kLanes * kLanes;
+  const int padded = (nc + kPad - 1) / kPad * kPad;
   // Whole lanes only: no scalar remainder loop.
-  if (padded % kLanes != 0) __builtin_unreachable();
+  if (padded % kPad != 0) __builtin_unreachable();
 #pragma omp simd
   for (int c = 0; c < padded; ++c) {
     const Index i = b.i[c], j = b.j[c];
