@@ -23,13 +23,14 @@ struct CellGrid {
 
   int num_cells() const { return ncx * ncy; }
   int num_blocks() const { return nbx * nby; }
+  // A NaN coordinate goes to cell 0 (the caller reports it): never an out-of-range index.
   int clamp_cx(double x) const {
     const double c = std::floor((x - x_lo) / cell);
-    return c < 0 ? 0 : (c >= ncx ? ncx - 1 : static_cast<int>(c));
+    return !(c >= 0) ? 0 : (c >= ncx ? ncx - 1 : static_cast<int>(c));
   }
   int clamp_cy(double y) const {
     const double c = std::floor((y - y_lo) / cell);
-    return c < 0 ? 0 : (c >= ncy ? ncy - 1 : static_cast<int>(c));
+    return !(c >= 0) ? 0 : (c >= ncy ? ncy - 1 : static_cast<int>(c));
   }
   int block_index(int bx, int by) const { return bx * nby + by; }
   /// Block-major key of cell (cx, cy).

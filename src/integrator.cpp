@@ -3,6 +3,7 @@
 #include <omp.h>
 
 #include <algorithm>
+#include <limits>
 
 #include "team_loop.hpp"
 #include "wall_forces.hpp"
@@ -32,8 +33,8 @@ DriftReport kick_drift_range(ParticleStore& s, double dt, double g, const WatchL
   const std::uint8_t* __restrict exited = s.exited.data();
   const double exit_y = lines.exit_y, removal_y = lines.removal_y;
   double dmax = 0.0;
-  long new_exits = 0, below_removal = 0;
-#pragma omp simd reduction(max : dmax) reduction(+ : new_exits, below_removal)
+  long new_exits = 0, below_removal = 0, nonfinite = 0;
+#pragma omp simd reduction(max : dmax) reduction(+ : new_exits, below_removal, nonfinite)
   for (long i = lo; i < hi; ++i) {
     const double dtfm = dth * im[i];
     const double dtir = dth * ii[i];
@@ -54,11 +55,14 @@ DriftReport kick_drift_range(ParticleStore& s, double dt, double g, const WatchL
     const double ddx = x[i] - xb[i], ddy = y[i] - yb[i];
     const double d2 = ddx * ddx + ddy * ddy;
     dmax = d2 > dmax ? d2 : dmax;
+    // A NaN is no larger than anything: counted apart so that it forces a rebuild (which
+    // names the particle).
+    nonfinite += d2 <= std::numeric_limits<double>::max() ? 0 : 1;
     const bool mobile = im[i] != 0.0;
     new_exits += mobile && exited[i] == 0 && y[i] < exit_y ? 1 : 0;
     below_removal += mobile && y[i] < removal_y ? 1 : 0;
   }
-  return {dmax, new_exits, below_removal};
+  return {dmax, new_exits, below_removal, nonfinite};
 }
 
 
@@ -109,6 +113,7 @@ DriftReport kick_drift_team(ParticleStore& s, double dt, double g, const WatchLi
       shared.max_disp_sq = std::max(shared.max_disp_sq, mine.max_disp_sq);
       shared.new_exits += mine.new_exits;
       shared.below_removal += mine.below_removal;
+      shared.nonfinite += mine.nonfinite;
     }
     team_barrier();
     mine = shared;
@@ -123,6 +128,7 @@ DriftReport kick_drift_team(ParticleStore& s, double dt, double g, const WatchLi
     all.max_disp_sq = std::max(all.max_disp_sq, g_partial[t].report.max_disp_sq);
     all.new_exits += g_partial[t].report.new_exits;
     all.below_removal += g_partial[t].report.below_removal;
+    all.nonfinite += g_partial[t].report.nonfinite;
   }
   return all;
 }

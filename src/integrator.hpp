@@ -21,6 +21,7 @@ struct DriftReport {
   double max_disp_sq = 0;  // largest squared displacement since the last list build
   long new_exits = 0;      // mobile grains below the exit line not yet marked exited
   long below_removal = 0;  // mobile grains below the removal line
+  long nonfinite = 0;      // particles whose displacement is NaN or infinite (unstable run)
 };
 
 /// First half of velocity Verlet (nve/sphere): v += dt/2 f/m, x += dt v, w += dt/2 t/I;

@@ -178,7 +178,8 @@ void Simulation::step() {
                                              pending, thread_particle_share(list_, store_.size(), t, nt));
     if (t == 0) drift = mine;
     // Serial inside the region (nested regions run on one thread): rebuilds are rare.
-    if (every_step || mine.max_disp_sq > half_skin * half_skin) team_single([&] { rebuild(); });
+    if (every_step || mine.nonfinite > 0 || mine.max_disp_sq > half_skin * half_skin)
+      team_single([&] { rebuild(); });
     accumulate_pair_forces(store_, list_, p, true);
     flat_wall_forces(store_, params_.scene, p, wall_candidates_, floor_candidates_, true);
   });

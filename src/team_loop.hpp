@@ -1,11 +1,25 @@
 #pragma once
 #include <omp.h>
 
+#include <exception>
 #include <utility>
 
 #include "team_barrier.hpp"
 
 namespace silodem {
+
+namespace detail {
+
+/// The first exception thrown inside a team (rethrown by run_team after the region).
+inline std::exception_ptr& team_error() {
+  static std::exception_ptr error;
+  return error;
+}
+
+/// Thrown by every thread of a team, at the same point, to leave the region after an error.
+struct TeamAbort {};
+
+}  // namespace detail
 
 /// This thread's static share [first, second) of n items (the split never changes results).
 inline std::pair<long, long> thread_share(long n) {
@@ -30,22 +44,49 @@ void team_for_static(long n, Body&& body) {
 }
 
 /// Runs body on a team of all threads when `parallel`, else on the calling thread alone
-/// without any libgomp call.
+/// without any libgomp call. An exception may leave an OpenMP region only this way: it is
+/// caught inside and rethrown here, after the region.
 template <class Body>
 void run_team(bool parallel, Body&& body) {
   if (!parallel) {
     body();
     return;
   }
+  detail::team_error() = nullptr;
 #pragma omp parallel
-  body();
+  {
+    try {
+      body();
+    } catch (const detail::TeamAbort&) {
+      // The error is already recorded.
+    } catch (...) {
+#pragma omp critical(silodem_team_error)
+      if (!detail::team_error()) detail::team_error() = std::current_exception();
+    }
+  }
+  if (std::exception_ptr e = detail::team_error()) {
+    detail::team_error() = nullptr;
+    std::rethrow_exception(e);
+  }
 }
 
-/// Runs body on thread 0 of the team, the others waiting at the closing barrier.
+/// Runs body on thread 0 of the team, the others waiting at the closing barrier. If body
+/// throws, every thread leaves the team's body together and run_team rethrows the error.
 template <class Body>
 void team_single(Body&& body) {
-  if (omp_get_thread_num() == 0) body();
+  if (omp_get_num_threads() == 1) {
+    body();
+    return;
+  }
+  if (omp_get_thread_num() == 0) {
+    try {
+      body();
+    } catch (...) {
+      detail::team_error() = std::current_exception();
+    }
+  }
   team_barrier();
+  if (detail::team_error()) throw detail::TeamAbort{};
 }
 
 }  // namespace silodem
