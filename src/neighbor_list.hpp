@@ -30,6 +30,9 @@ class NeighborList {
   std::vector<Index> block_row_begin;                          // rows of block b
   std::array<std::vector<int>, CellGrid::kNumColours> colour_blocks;  // non-empty blocks
   bool rows_in_storage_order = false;  // owner[r] == r for every row (store in cell order)
+  // Estimated cost of each block's pair pass (entries + 3 per touching entry, from the
+  // history at the last build or refresh): the threads' runs are balanced on it.
+  std::vector<long> block_work;
 
   std::size_t num_rows() const { return owner.size(); }
   std::size_t num_pairs() const { return partner.size(); }
@@ -43,7 +46,8 @@ class NeighborList {
   void build(const CellGrid& grid, const CellSort& cells, const ParticleStore& store, double skin,
              const NeighborList& old, std::span<const Index> old_index, bool parallel = true);
 
-  /// Sets touch from the history (after the history was filled in from outside).
+  /// Sets touch from the history (after the history was filled in from outside), and the
+  /// block work estimates from it.
   void refresh_touch();
   /// History of the pair (i, j) as seen from i, or {0, 0} when the pair is not listed.
   std::array<double, 2> history(Index i, Index j) const;

@@ -6,8 +6,10 @@ namespace silodem {
 
 namespace {
 
-long block_entries(const NeighborList& list, int b) {
-  return list.row_begin[list.block_row_begin[b + 1]] - list.row_begin[list.block_row_begin[b]];
+long block_work(const NeighborList& list, int b) {
+  return b < static_cast<int>(list.block_work.size())
+             ? list.block_work[b]
+             : list.row_begin[list.block_row_begin[b + 1]] - list.row_begin[list.block_row_begin[b]];
 }
 
 }  // namespace
@@ -15,14 +17,16 @@ long block_entries(const NeighborList& list, int b) {
 BlockRun thread_block_run(const NeighborList& list, int t, int nt) {
   const int nblocks = static_cast<int>(list.block_row_begin.size()) - 1;
   if (nt <= 1 || nblocks <= 0) return {0, std::max(nblocks, 0)};
-  const long total = std::max<long>(list.row_begin.empty() ? 0 : list.row_begin.back(), 1);
-  // Block b goes to the thread whose share of the entries holds the block's middle entry;
+  long total = 0;
+  for (int b = 0; b < nblocks; ++b) total += block_work(list, b);
+  total = std::max(total, 1L);
+  // Block b goes to the thread whose share of the work holds the block's middle;
   // owners never decrease with b, so each thread's blocks are contiguous.
   BlockRun run{nblocks, nblocks};
   long before = 0;
   bool started = false;
   for (int b = 0; b < nblocks; ++b) {
-    const long e = block_entries(list, b);
+    const long e = block_work(list, b);
     const long owner = std::min<long>(nt - 1, (2 * before + e) * nt / (2 * total));
     if (owner >= t && !started) {
       run.first = b;
