@@ -87,6 +87,18 @@ int select_contacts(const ParticleStore& s, NeighborList& list, Index k0, Index 
     return h == 0 ? _mm512_maskz_extracti64x4_epi64(0xf, v, 0)
                   : _mm512_maskz_extracti64x4_epi64(0xf, v, 1);
   };
+  // Entries are grouped by row and, after a re-sort, row r is particle r: the owners of 8
+  // entries are then often fewer than 8 consecutive particles, and one load and a permute
+  // replace a gather.
+  const bool rows_are_storage = list.rows_in_storage_order;
+  const auto owner_values = [&](const double* base, __m256i vi, Index first, Index last,
+                                bool window) {
+    if (!window) return gather(vi, base);
+    const __mmask8 span = static_cast<__mmask8>((2u << (last - first)) - 1);
+    const __m512i rel =
+        _mm512_maskz_cvtepi32_epi64(0xff, _mm256_sub_epi32(vi, _mm256_set1_epi32(first)));
+    return _mm512_maskz_permutexvar_pd(0xff, rel, _mm512_maskz_loadu_pd(span, base + first));
+  };
   // Two groups of 8 per iteration: the indices are compacted 16 at a time.
   for (int q = 0; q < n; q += 2 * kLanes) {
     const Index k = k0 + q;
@@ -101,9 +113,11 @@ int select_contacts(const ParticleStore& s, NeighborList& list, Index k0, Index 
     for (int h = 0; h < 2; ++h) {
       const __m256i vi = half(vi16, h);
       const __m256i vj = half(vj16, h);
-      dxs[h] = _mm512_sub_pd(gather(vi, x), gather(vj, x));
-      dys[h] = _mm512_sub_pd(gather(vi, y), gather(vj, y));
       const __mmask8 live_h = static_cast<__mmask8>(live >> (8 * h));
+      const Index* o = owner + k + kLanes * h;
+      const bool window = rows_are_storage && live_h == 0xff && o[kLanes - 1] - o[0] < kLanes;
+      dxs[h] = _mm512_sub_pd(owner_values(x, vi, o[0], o[kLanes - 1], window), gather(vj, x));
+      dys[h] = _mm512_sub_pd(owner_values(y, vi, o[0], o[kLanes - 1], window), gather(vj, y));
       ris[h] = _mm512_maskz_loadu_pd(live_h, rad_i + k + kLanes * h);
       rjs[h] = _mm512_maskz_loadu_pd(live_h, rad_j + k + kLanes * h);
       const __m512d radsum = _mm512_add_pd(ris[h], rjs[h]);
