@@ -17,10 +17,11 @@ inline std::string reference_data() {
 /// With analytic_floor, the frozen floor particles are dropped and the analytic floor (plane at
 /// the particles' top, y = 5.05, with the same orifice edges) takes their place.
 inline Simulation tiled_reference(int copies, int block_w = 2, int block_h = 0,
-                                  double skin = 0.2, bool analytic_floor = false) {
+                                  double skin = 0.2, bool analytic_floor = false,
+                                  double mu = 0.1) {
   static const LammpsData d = read_lammps_data(reference_data(), 2);
   SimParams p;
-  p.contact.mu = 0.1;
+  p.contact.mu = mu;
   const double w = d.xhi - d.xlo;
   p.scene.width = w * copies;
   for (int c = 0; c < copies; ++c) {

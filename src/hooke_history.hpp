@@ -24,8 +24,10 @@ struct ContactResult {
 /// dx, dy: centre of i minus centre (or contact point) of j; rsq = dx^2 + dy^2 (> 0);
 /// radsum: R_i + R_j for grains, R_i for a wall; vrx, vry: v_i - v_j; wsum: R_i w_i + R_j w_j;
 /// meff: effective mass; sx, sy: history, updated in place. UpdateHistory is false only for the
-/// first (setup) evaluation of a run.
-template <bool UpdateHistory>
+/// first (setup) evaluation of a run. Friction is false when mu = 0: the Coulomb limit is then
+/// zero, so the tangential force and torque are zero whatever the history, and neither is
+/// computed (the history is left as it is; the full law gives the same force bits).
+template <bool UpdateHistory, bool Friction = true>
 inline ContactResult hooke_history_contact(const HookeParams& p, double dx, double dy, double rsq,
                                            double radsum, double vrx, double vry, double wsum,
                                            double meff, double& sx, double& sy) {
@@ -38,6 +40,7 @@ inline ContactResult hooke_history_contact(const HookeParams& p, double dx, doub
   const double vny = dy * vnnr * rsqinv;
   const double damp = meff * p.gamma_n * vnnr * rsqinv;
   const double ccel = p.kn * (radsum - r) * rinv - damp;
+  if constexpr (!Friction) return {dx * ccel, dy * ccel, 0.0};
   // Relative tangential velocity at the contact, with the rolling term.
   const double wr = wsum * rinv;
   const double vtrx = (vrx - vnx) + dy * wr;
@@ -75,6 +78,9 @@ inline ContactResult hooke_history_contact(const HookeParams& p, double dx, doub
   const double ftx = fsx * fscale, fty = fsy * fscale;
   return {dx * ccel + ftx, dy * ccel + fty, rinv * (dx * fty - dy * ftx)};
 }
+
+/// Whether the tangential law can be skipped: with mu = 0 it adds exactly nothing.
+inline bool frictionless(const HookeParams& p) { return p.mu == 0.0; }
 
 /// Contact time of a head-on collision, pi / omega_d (contact-model.md "Derived numbers").
 inline double contact_time(const HookeParams& p, double meff) {

@@ -156,18 +156,18 @@ void second_kick(ParticleStore& s, double dt) {
 
 namespace {
 
-template <bool UpdateHistory>
+template <bool UpdateHistory, bool Friction>
 void flat_walls(ParticleStore& s, const SceneGeometry& scene, const HookeParams& p,
                 std::span<const Index> walls, std::span<const Index> floor) {
   team_for_static(static_cast<long>(walls.size()), [&](long q) {
     const Index i = walls[q];
-    side_wall_force<UpdateHistory>(p, scene.width, s.x[i], s.radius[i], s.vx[i], s.vy[i],
+    side_wall_force<UpdateHistory, Friction>(p, scene.width, s.x[i], s.radius[i], s.vx[i], s.vy[i],
                                    s.omega[i], s.mass[i], s.fx[i], s.fy[i], s.torque[i],
                                    s.wall_sx[i], s.wall_sy[i]);
   });
   team_for_static(static_cast<long>(floor.size()), [&](long q) {
     const Index i = floor[q];
-    analytic_floor_force<UpdateHistory>(p, scene, s.x[i], s.y[i], s.radius[i], s.vx[i], s.vy[i],
+    analytic_floor_force<UpdateHistory, Friction>(p, scene, s.x[i], s.y[i], s.radius[i], s.vx[i], s.vy[i],
                                         s.omega[i], s.mass[i], s.fx[i], s.fy[i], s.torque[i],
                                         s.floor_sx[i], s.floor_sy[i]);
   });
@@ -178,10 +178,15 @@ void flat_walls(ParticleStore& s, const SceneGeometry& scene, const HookeParams&
 void flat_wall_forces(ParticleStore& s, const SceneGeometry& scene, const HookeParams& p,
                       std::span<const Index> wall_candidates,
                       std::span<const Index> floor_candidates, bool update_history) {
-  if (update_history)
-    flat_walls<true>(s, scene, p, wall_candidates, floor_candidates);
+  const bool friction = !frictionless(p);
+  if (update_history && friction)
+    flat_walls<true, true>(s, scene, p, wall_candidates, floor_candidates);
+  else if (update_history)
+    flat_walls<true, false>(s, scene, p, wall_candidates, floor_candidates);
+  else if (friction)
+    flat_walls<false, true>(s, scene, p, wall_candidates, floor_candidates);
   else
-    flat_walls<false>(s, scene, p, wall_candidates, floor_candidates);
+    flat_walls<false, false>(s, scene, p, wall_candidates, floor_candidates);
 }
 
 }  // namespace silodem

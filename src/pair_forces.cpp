@@ -61,6 +61,7 @@ void pad_batch(ContactBatch& b, int nc) {
 /// Select: flags the entries [k0, k1) that touch (touching exactly is no contact), zeroes
 /// the history of those that stopped touching, and compacts the touching ones into the
 /// batch. About half the listed pairs touch, so this is branch-free.
+template <bool Friction>
 int select_contacts(const ParticleStore& s, NeighborList& list, Index k0, Index k1,
                     ContactBatch& b) {
   const double* __restrict x = s.x.data();
@@ -146,8 +147,10 @@ int select_contacts(const ParticleStore& s, NeighborList& list, Index k0, Index 
       _mm512_storeu_pd(b.ri + nc, _mm512_maskz_compress_pd(t, ris[h]));
       _mm512_storeu_pd(b.rj + nc, _mm512_maskz_compress_pd(t, rjs[h]));
       _mm512_storeu_pd(b.meff + nc, _mm512_maskz_compress_pd(t, _mm512_maskz_loadu_pd(t, meff + kh)));
-      _mm512_storeu_pd(b.hx + nc, _mm512_maskz_compress_pd(t, _mm512_maskz_loadu_pd(t, hx + kh)));
-      _mm512_storeu_pd(b.hy + nc, _mm512_maskz_compress_pd(t, _mm512_maskz_loadu_pd(t, hy + kh)));
+      if constexpr (Friction) {
+        _mm512_storeu_pd(b.hx + nc, _mm512_maskz_compress_pd(t, _mm512_maskz_loadu_pd(t, hx + kh)));
+        _mm512_storeu_pd(b.hy + nc, _mm512_maskz_compress_pd(t, _mm512_maskz_loadu_pd(t, hy + kh)));
+      }
       nc += __builtin_popcount(t);
     }
   }
@@ -172,8 +175,10 @@ int select_contacts(const ParticleStore& s, NeighborList& list, Index k0, Index 
     b.ri[nc] = rad_i[k];
     b.rj[nc] = rad_j[k];
     b.meff[nc] = meff[k];
-    b.hx[nc] = hx[k];
-    b.hy[nc] = hy[k];
+    if constexpr (Friction) {
+      b.hx[nc] = hx[k];
+      b.hy[nc] = hy[k];
+    }
     nc += t ? 1 : 0;
   }
 #endif
@@ -182,7 +187,8 @@ int select_contacts(const ParticleStore& s, NeighborList& list, Index k0, Index 
 }
 
 /// Evaluate: gathers the velocities and spins and applies the force law (vectorised).
-template <bool UpdateHistory>
+/// Without friction the spins and histories are not read and no torque is produced.
+template <bool UpdateHistory, bool Friction>
 void evaluate_contacts(const ParticleStore& s, const HookeParams& p, int nc, ContactBatch& b) {
   const double* __restrict vx = s.vx.data();
   const double* __restrict vy = s.vy.data();
@@ -195,20 +201,24 @@ void evaluate_contacts(const ParticleStore& s, const HookeParams& p, int nc, Con
     const Index i = b.i[c], j = b.j[c];
     const double dx = b.dx[c], dy = b.dy[c];
     const double Ri = b.ri[c], Rj = b.rj[c];
-    double hx = b.hx[c], hy = b.hy[c];
-    const ContactResult r = hooke_history_contact<UpdateHistory>(
-        p, dx, dy, dx * dx + dy * dy, Ri + Rj, vx[i] - vx[j], vy[i] - vy[j],
-        Ri * w[i] + Rj * w[j], b.meff[c], hx, hy);
-    b.hx[c] = hx;
-    b.hy[c] = hy;
+    double hx = Friction ? b.hx[c] : 0.0, hy = Friction ? b.hy[c] : 0.0;
+    const double wsum = Friction ? Ri * w[i] + Rj * w[j] : 0.0;
+    const ContactResult r = hooke_history_contact<UpdateHistory, Friction>(
+        p, dx, dy, dx * dx + dy * dy, Ri + Rj, vx[i] - vx[j], vy[i] - vy[j], wsum, b.meff[c],
+        hx, hy);
     b.fx[c] = r.fx;
     b.fy[c] = r.fy;
-    b.ti[c] = Ri * r.tor;
-    b.tj[c] = Rj * r.tor;
+    if constexpr (Friction) {
+      b.hx[c] = hx;
+      b.hy[c] = hy;
+      b.ti[c] = Ri * r.tor;
+      b.tj[c] = Rj * r.tor;
+    }
   }
 }
 
 /// Scatter: history back to the list, forces and torques to both grains, in list order.
+template <bool Friction>
 void scatter_contacts(ParticleStore& s, NeighborList& list, int nc, const ContactBatch& b) {
   double* __restrict fx = s.fx.data();
   double* __restrict fy = s.fy.data();
@@ -217,30 +227,32 @@ void scatter_contacts(ParticleStore& s, NeighborList& list, int nc, const Contac
   double* __restrict hy = list.hist_y.data();
   for (int c = 0; c < nc; ++c) {
     const Index k = b.k[c], i = b.i[c], j = b.j[c];
-    hx[k] = b.hx[c];
-    hy[k] = b.hy[c];
     fx[i] += b.fx[c];
     fy[i] += b.fy[c];
-    tq[i] -= b.ti[c];
     fx[j] -= b.fx[c];
     fy[j] -= b.fy[c];
-    tq[j] -= b.tj[c];
+    if constexpr (Friction) {
+      hx[k] = b.hx[c];
+      hy[k] = b.hy[c];
+      tq[i] -= b.ti[c];
+      tq[j] -= b.tj[c];
+    }
   }
 }
 
-template <bool UpdateHistory>
+template <bool UpdateHistory, bool Friction>
 void block_pairs(ParticleStore& s, NeighborList& list, const HookeParams& p, int blk) {
   const Index k0 = list.row_begin[list.block_row_begin[blk]];
   const Index k1 = list.row_begin[list.block_row_begin[blk + 1]];
   ContactBatch& b = t_batch;
   for (Index k = k0; k < k1; k += kBatch) {
-    const int nc = select_contacts(s, list, k, std::min<Index>(k + kBatch, k1), b);
-    evaluate_contacts<UpdateHistory>(s, p, nc, b);
-    scatter_contacts(s, list, nc, b);
+    const int nc = select_contacts<Friction>(s, list, k, std::min<Index>(k + kBatch, k1), b);
+    evaluate_contacts<UpdateHistory, Friction>(s, p, nc, b);
+    scatter_contacts<Friction>(s, list, nc, b);
   }
 }
 
-template <bool UpdateHistory>
+template <bool UpdateHistory, bool Friction>
 void all_colours(ParticleStore& s, NeighborList& list, const HookeParams& p) {
   const BlockRun run = thread_block_run(list, omp_get_thread_num(), omp_get_num_threads());
   for (const auto& blocks : list.colour_blocks) {
@@ -248,7 +260,7 @@ void all_colours(ParticleStore& s, NeighborList& list, const HookeParams& p) {
     // This thread's blocks of the colour (the lists are in block order).
     const auto first = std::lower_bound(blocks.begin(), blocks.end(), run.first);
     const auto last = std::lower_bound(first, blocks.end(), run.last);
-    for (auto b = first; b != last; ++b) block_pairs<UpdateHistory>(s, list, p, *b);
+    for (auto b = first; b != last; ++b) block_pairs<UpdateHistory, Friction>(s, list, p, *b);
     // Colours run one after another.
     team_barrier();
   }
@@ -258,10 +270,16 @@ void all_colours(ParticleStore& s, NeighborList& list, const HookeParams& p) {
 
 void accumulate_pair_forces(ParticleStore& s, NeighborList& list, const HookeParams& p,
                             bool update_history) {
-  if (update_history)
-    all_colours<true>(s, list, p);
+  // Four instances: the setup pass (no history update) and mu = 0 (no tangential work).
+  const bool friction = !frictionless(p);
+  if (update_history && friction)
+    all_colours<true, true>(s, list, p);
+  else if (update_history)
+    all_colours<true, false>(s, list, p);
+  else if (friction)
+    all_colours<false, true>(s, list, p);
   else
-    all_colours<false>(s, list, p);
+    all_colours<false, false>(s, list, p);
 }
 
 }  // namespace silodem
