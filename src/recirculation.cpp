@@ -1,17 +1,35 @@
 #include "recirculation.hpp"
 
 #include <algorithm>
+#include <cmath>
 
 namespace silodem {
 
 namespace {
 
-/// Highest top of the grains whose x range overlaps the column of a grain of radius R at x.
-double local_surface(const ParticleStore& s, double x, double R, double floor_top,
-                     double taken_below, Index self) {
+/// Which particles touch another particle or the analytic floor (the list's touch flags of
+/// the step's force pass). Grains in free fall touch nothing: above all the ones just poured.
+std::vector<std::uint8_t> touching_something(const ParticleStore& s, const NeighborList& list,
+                                             const SceneGeometry& scene) {
+  std::vector<std::uint8_t> touching(s.size(), 0);
+  for (std::size_t k = 0; k < list.touch.size(); ++k)
+    if (list.touch[k]) touching[list.pair_owner[k]] = touching[list.partner[k]] = 1;
+  if (scene.floor && scene.floor_model == FloorModel::kAnalytic)
+    for (std::size_t i = 0; i < s.size(); ++i)
+      if (std::abs(s.y[i] - scene.floor_surface()) < s.radius[i]) touching[i] = 1;
+  return touching;
+}
+
+/// Highest top of the pile's grains (those touching something) whose x range overlaps the
+/// column of a grain of radius R at x. Grains in the air do not count: otherwise each grain
+/// poured into a column lands above the one poured before it, still falling, and the poured
+/// grains climb without bound while the silo empties.
+double local_surface(const ParticleStore& s, const std::vector<std::uint8_t>& in_pile, double x,
+                     double R, double floor_top, double taken_below, Index self) {
   double top = floor_top;
   for (std::size_t k = 0; k < s.size(); ++k) {
-    if (static_cast<Index>(k) == self || s.frozen[k] || s.y[k] < taken_below) continue;
+    if (static_cast<Index>(k) == self || s.frozen[k] || !in_pile[k] || s.y[k] < taken_below)
+      continue;
     if (std::abs(s.x[k] - x) < R + s.radius[k]) top = std::max(top, s.y[k] + s.radius[k]);
   }
   return top;
@@ -48,10 +66,13 @@ std::vector<ParticleId> Recirculator::apply(ParticleStore& s, NeighborList& list
   for (std::size_t i = 0; i < s.size(); ++i)
     if (!s.frozen[i] && s.y[i] < taken_below) due.emplace_back(s.id[i], static_cast<Index>(i));
   std::sort(due.begin(), due.end());
+  if (due.empty()) return placed;
+  // Contacts before any grain moves; a grain put back touches nothing, so it is not pile.
+  const std::vector<std::uint8_t> in_pile = touching_something(s, list, scene);
   for (const auto& [id, i] : due) {
     const double R = s.radius[i];
     const double x = std::clamp(s.x[i], R, scene.width - R);
-    double y = local_surface(s, x, R, scene.floor_surface(), taken_below, i) + p.lift + R;
+    double y = local_surface(s, in_pile, x, R, scene.floor_surface(), taken_below, i) + p.lift + R;
     while (overlaps_any(s, x, y, R, i)) y += R;
     s.x[i] = x;
     s.y[i] = y;

@@ -111,6 +111,18 @@ TEST(Recirculation, GrainCountConstantAndReinsertedGrainsDoNotOverlap) {
     if (placed.empty()) continue;
     ++steps_with_reinsertions;
     std::set<Index> placed_now(placed.begin(), placed.end());
+    // Brute force, from the positions the step's force pass saw: the grains put back were
+    // still below the floor then.
+    const auto touches_something = [&](std::size_t k) {
+      for (std::size_t m = 0; m < s.size(); ++m) {
+        if (m == k) continue;
+        const bool moved = placed_now.count(static_cast<Index>(m)) > 0;
+        const double xm = moved ? x_prev[s.id[m]] : s.x[m], ym = moved ? y_prev[s.id[m]] : s.y[m];
+        const double dx = s.x[k] - xm, dy = s.y[k] - ym, c = s.radius[k] + s.radius[m];
+        if (dx * dx + dy * dy < c * c) return true;
+      }
+      return false;
+    };
     for (const Index i : placed) {
       ++reinsertions;
       const ParticleId id = s.id[i];
@@ -132,9 +144,10 @@ TEST(Recirculation, GrainCountConstantAndReinsertedGrainsDoNotOverlap) {
             << "reinserted grain " << id << " overlaps id " << s.id[k] << " by " << overlap
             << " at step " << sim.step_count();
         // Above the local free surface: its bottom at least `lift` above the top of every
-        // grain in its column, except grains reinserted in the same step (placed above it).
+        // grain of the pile in its column (touching a particle, or a grain put back this
+        // step where it was before), except grains reinserted in the same step.
         if (!s.frozen[k] && !placed_now.count(static_cast<Index>(k)) &&
-            std::abs(s.x[k] - s.x[i]) < R + s.radius[k]) {
+            std::abs(s.x[k] - s.x[i]) < R + s.radius[k] && touches_something(k)) {
           EXPECT_GE(s.y[i] - R, s.y[k] + s.radius[k] + lift - kHeightTol)
               << "grain " << id << " reinserted below the free surface at step "
               << sim.step_count();
@@ -151,6 +164,44 @@ TEST(Recirculation, GrainCountConstantAndReinsertedGrainsDoNotOverlap) {
               reinsertions, steps_with_reinsertions, worst_overlap);
   EXPECT_GE(exits, kWantExits);
   EXPECT_GE(reinsertions, kWantExits);
+}
+
+}  // namespace
+}  // namespace silodem
+
+namespace silodem {
+namespace {
+
+// Poured grains must land on the pile, not on grains still falling from earlier pours: once
+// that went wrong, each grain poured into a column was put above the one before it, and in
+// 4 tau the mean grain height of this silo rose by 5 d (20 d in 8 tau) while the silo emptied
+// into the air. With the pile's surface, only the grains in transit move the mean: at most
+// ~80 of 336 (27 grains/tau leave at first, ~3 tau from the orifice back to the pile), poured
+// ~10 d above the mean height: 80 * 10 / 336 = 2.4 d at most: bound 3 d.
+TEST(Recirculation, FillHeightStaysConstant) {
+  const SimParams p = silo_params();
+  std::size_t n_grains = 0;
+  Simulation sim(p, silo_store(p, &n_grains));
+  sim.setup();
+  const auto mean_height = [&] {
+    const ParticleStore& s = sim.store();
+    double sum = 0.0;
+    for (std::size_t i = 0; i < s.size(); ++i)
+      if (!s.frozen[i]) sum += s.y[i];
+    return sum / static_cast<double>(n_grains);
+  };
+  // The fill settles first (it starts on a loose lattice falling at 3 d/tau).
+  constexpr long kSettle = 40000, kSteps = 160000, kEvery = 4000;
+  while (sim.step_count() < kSettle) sim.step();
+  const double start = mean_height();
+  double highest = start;
+  while (sim.step_count() < kSettle + kSteps) {
+    sim.step();
+    if (sim.step_count() % kEvery == 0) highest = std::max(highest, mean_height());
+  }
+  std::printf("mean grain height %.2f d after settling, at most %.2f d over the next 4 tau\n",
+              start, highest);
+  EXPECT_LT(highest - start, 3.0);
 }
 
 }  // namespace
