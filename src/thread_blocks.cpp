@@ -42,6 +42,12 @@ BlockRun thread_block_run(const NeighborList& list, int t, int nt) {
   return run;
 }
 
+long run_work(const NeighborList& list, BlockRun run) {
+  long w = 0;
+  for (int b = run.first; b < run.last; ++b) w += block_work(list, b);
+  return w;
+}
+
 std::pair<long, long> thread_particle_share(const NeighborList& list, std::size_t n, int t,
                                             int nt) {
   const long total = static_cast<long>(n);

@@ -15,6 +15,9 @@ struct BlockRun {
 };
 BlockRun thread_block_run(const NeighborList& list, int t, int nt);
 
+/// Estimated work of the blocks [run.first, run.last).
+long run_work(const NeighborList& list, BlockRun run);
+
 /// The storage range of the particles of thread t's run when the store is in the list's row
 /// order (after a re-sort), else an even split of n: the integrator's share.
 std::pair<long, long> thread_particle_share(const NeighborList& list, std::size_t n, int t,

@@ -1,0 +1,64 @@
+// The threads' shares of the pair blocks and of the particles: every block and particle in
+// exactly one share, shares contiguous and in thread order, and the block work balanced.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+
+#include "test_support.hpp"
+#include "thread_blocks.hpp"
+
+namespace silodem {
+namespace {
+
+long block_work_of(const NeighborList& list, int b) { return run_work(list, {b, b + 1}); }
+
+TEST(ThreadBlocks, RunsCoverEveryBlockOnceInOrderAndBalanceTheWork) {
+  const LammpsData d = read_lammps_data(test::data_path("settled_w40_mu0.1.data"), 2);
+  Simulation sim(test::reference_params(d), test::store_from(d));
+  sim.setup();
+  const NeighborList& list = sim.list();
+  const int nblocks = static_cast<int>(list.block_row_begin.size()) - 1;
+  ASSERT_GT(nblocks, 8);
+  long total = 0, largest = 0;
+  for (int b = 0; b < nblocks; ++b) {
+    total += block_work_of(list, b);
+    largest = std::max(largest, block_work_of(list, b));
+  }
+  for (int nt = 1; nt <= 8; ++nt) {
+    int next = 0;
+    for (int t = 0; t < nt; ++t) {
+      const BlockRun run = thread_block_run(list, t, nt);
+      EXPECT_EQ(run.first, next) << "thread " << t << " of " << nt;
+      EXPECT_LE(run.first, run.last);
+      next = run.last;
+      // A block goes to the thread whose share holds its middle: a run differs from its
+      // share by at most half a block at each end, so by at most the largest block.
+      const double share = static_cast<double>(total) / nt;
+      EXPECT_LE(std::abs(static_cast<double>(run_work(list, run)) - share),
+                static_cast<double>(largest))
+          << "thread " << t << " of " << nt;
+    }
+    EXPECT_EQ(next, nblocks) << nt << " threads";
+  }
+}
+
+TEST(ThreadBlocks, ParticleSharesCoverTheStoreOnceInOrder) {
+  const LammpsData d = read_lammps_data(test::data_path("settled_w40_mu0.1.data"), 2);
+  Simulation sim(test::reference_params(d), test::store_from(d));
+  sim.setup();
+  const std::size_t n = sim.store().size();
+  ASSERT_TRUE(sim.list().rows_in_storage_order);
+  for (int nt = 1; nt <= 8; ++nt) {
+    long next = 0;
+    for (int t = 0; t < nt; ++t) {
+      const auto [lo, hi] = thread_particle_share(sim.list(), n, t, nt);
+      EXPECT_EQ(lo, next) << "thread " << t << " of " << nt;
+      EXPECT_LE(lo, hi);
+      next = hi;
+    }
+    EXPECT_EQ(next, static_cast<long>(n)) << nt << " threads";
+  }
+}
+
+}  // namespace
+}  // namespace silodem
