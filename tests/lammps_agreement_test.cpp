@@ -7,29 +7,6 @@
 namespace silodem {
 namespace {
 
-struct Deviation {
-  double pos = 0, vel = 0, spin = 0;
-};
-
-Deviation compare(const Simulation& sim, const DumpFrame& f) {
-  Deviation d;
-  const auto& s = sim.store();
-  std::size_t seen = 0;
-  for (std::size_t i = 0; i < s.size(); ++i) {
-    if (s.frozen[i]) continue;
-    const auto it = f.atoms.find(s.id[i]);
-    EXPECT_NE(it, f.atoms.end()) << "grain " << s.id[i] << " missing from the reference frame";
-    if (it == f.atoms.end()) continue;
-    const auto& r = it->second;
-    d.pos = std::max({d.pos, std::abs(s.x[i] - r[0]), std::abs(s.y[i] - r[1])});
-    d.vel = std::max({d.vel, std::abs(s.vx[i] - r[2]), std::abs(s.vy[i] - r[3])});
-    d.spin = std::max(d.spin, std::abs(s.omega[i] - r[4]));
-    ++seen;
-  }
-  EXPECT_EQ(seen, f.atoms.size());
-  return d;
-}
-
 // Tolerances from the issue: 1e-10 d in position, 1e-7 in velocity and spin. The reference
 // README shows two correct codes differ by ~1e-12 d and ~1e-9 d/tau at step 2000 (round-off
 // grown chaotically), while a model error shows up as 1e-6 or more, so these bounds separate
@@ -47,7 +24,8 @@ void run_reference(ResortPolicy policy) {
   sim.setup();
   for (const auto& f : frames) {
     while (sim.step_count() < f.step) sim.step();
-    const Deviation dev = compare(sim, f);
+    const test::FrameDeviation dev = test::deviation_from(sim.store(), f);
+    EXPECT_EQ(dev.matched, f.atoms.size()) << "grains missing at step " << f.step;
     std::printf("step %lld: max |dx| %.3e  |dv| %.3e  |dw| %.3e\n",
                 static_cast<long long>(f.step), dev.pos, dev.vel, dev.spin);
     EXPECT_LT(dev.pos, kPosTol) << "at step " << f.step;
