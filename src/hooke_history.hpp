@@ -1,5 +1,6 @@
 #pragma once
 #include <cmath>
+#include <type_traits>
 
 namespace silodem {
 
@@ -15,8 +16,8 @@ struct HookeParams {
 
 /// Force, torque lever and updated history of one contact, in the frame of partner i.
 struct ContactResult {
-  double fx, fy;   // force on i (j receives the opposite)
-  double tor;      // n x F_t / r * r = (dx fsy - dy fsx) / r; torques are t -= R * tor
+  double fx, fy;  // force on i (j receives the opposite)
+  double tor;     // n x F_t / r * r = (dx fsy - dy fsx) / r; torques are t -= R * tor
 };
 
 /// Hookean spring-dashpot with Coulomb-limited tangential history (contact-model.md steps 2-9).
@@ -80,7 +81,24 @@ inline ContactResult hooke_history_contact(const HookeParams& p, double dx, doub
 }
 
 /// Whether the tangential law can be skipped: with mu = 0 it adds exactly nothing.
-inline bool frictionless(const HookeParams& p) { return p.mu == 0.0; }
+inline bool frictionless(const HookeParams& p) {
+  return p.mu == 0.0;
+}
+
+/// Calls f(std::bool_constant<UpdateHistory>, std::bool_constant<Friction>) for the law
+/// variant that run-time flags select (the setup pass; mu = 0).
+template <class F>
+void with_law_variant(bool update_history, const HookeParams& p, F&& f) {
+  const bool friction = !frictionless(p);
+  if (update_history && friction)
+    f(std::true_type{}, std::true_type{});
+  else if (update_history)
+    f(std::true_type{}, std::false_type{});
+  else if (friction)
+    f(std::false_type{}, std::true_type{});
+  else
+    f(std::false_type{}, std::false_type{});
+}
 
 /// Contact time of a head-on collision, pi / omega_d (contact-model.md "Derived numbers").
 inline double contact_time(const HookeParams& p, double meff) {

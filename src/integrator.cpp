@@ -65,7 +65,6 @@ DriftReport kick_drift_range(ParticleStore& s, double dt, double g, const WatchL
   return {dmax, new_exits, below_removal, nonfinite};
 }
 
-
 DriftReport kick_drift_share(ParticleStore& s, double dt, double g, const WatchLines& lines,
                              bool pending_kick, std::pair<long, long> share) {
   const auto [lo, hi] = share;
@@ -162,14 +161,14 @@ void flat_walls(ParticleStore& s, const SceneGeometry& scene, const HookeParams&
   team_for_static(static_cast<long>(walls.size()), [&](long q) {
     const Index i = walls[q];
     side_wall_force<UpdateHistory, Friction>(p, scene.width, s.x[i], s.radius[i], s.vx[i], s.vy[i],
-                                   s.omega[i], s.mass[i], s.fx[i], s.fy[i], s.torque[i],
-                                   s.wall_sx[i], s.wall_sy[i]);
+                                             s.omega[i], s.mass[i], s.fx[i], s.fy[i], s.torque[i],
+                                             s.wall_sx[i], s.wall_sy[i]);
   });
   team_for_static(static_cast<long>(floor.size()), [&](long q) {
     const Index i = floor[q];
-    analytic_floor_force<UpdateHistory, Friction>(p, scene, s.x[i], s.y[i], s.radius[i], s.vx[i], s.vy[i],
-                                        s.omega[i], s.mass[i], s.fx[i], s.fy[i], s.torque[i],
-                                        s.floor_sx[i], s.floor_sy[i]);
+    analytic_floor_force<UpdateHistory, Friction>(p, scene, s.x[i], s.y[i], s.radius[i], s.vx[i],
+                                                  s.vy[i], s.omega[i], s.mass[i], s.fx[i], s.fy[i],
+                                                  s.torque[i], s.floor_sx[i], s.floor_sy[i]);
   });
 }
 
@@ -178,15 +177,10 @@ void flat_walls(ParticleStore& s, const SceneGeometry& scene, const HookeParams&
 void flat_wall_forces(ParticleStore& s, const SceneGeometry& scene, const HookeParams& p,
                       std::span<const Index> wall_candidates,
                       std::span<const Index> floor_candidates, bool update_history) {
-  const bool friction = !frictionless(p);
-  if (update_history && friction)
-    flat_walls<true, true>(s, scene, p, wall_candidates, floor_candidates);
-  else if (update_history)
-    flat_walls<true, false>(s, scene, p, wall_candidates, floor_candidates);
-  else if (friction)
-    flat_walls<false, true>(s, scene, p, wall_candidates, floor_candidates);
-  else
-    flat_walls<false, false>(s, scene, p, wall_candidates, floor_candidates);
+  with_law_variant(update_history, p, [&](auto update, auto friction) {
+    flat_walls<decltype(update)::value, decltype(friction)::value>(s, scene, p, wall_candidates,
+                                                                   floor_candidates);
+  });
 }
 
 }  // namespace silodem

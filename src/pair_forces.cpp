@@ -1,14 +1,13 @@
 #include "pair_forces.hpp"
 
-#include "team_loop.hpp"
-#include "thread_blocks.hpp"
-
-#include <omp.h>
-
 #include <immintrin.h>
+#include <omp.h>
 
 #include <algorithm>
 #include <cstdint>
+
+#include "team_loop.hpp"
+#include "thread_blocks.hpp"
 
 namespace silodem {
 
@@ -104,8 +103,7 @@ int select_contacts(const ParticleStore& s, NeighborList& list, Index k0, Index 
   for (int q = 0; q < n; q += 2 * kLanes) {
     const Index k = k0 + q;
     const int left = n - q;
-    const __mmask16 live =
-        left >= 2 * kLanes ? 0xffff : static_cast<__mmask16>((1u << left) - 1);
+    const __mmask16 live = left >= 2 * kLanes ? 0xffff : static_cast<__mmask16>((1u << left) - 1);
     // Dead lanes read particle 0: valid, and masked out below.
     const __m512i vi16 = _mm512_maskz_loadu_epi32(live, owner + k);
     const __m512i vj16 = _mm512_maskz_loadu_epi32(live, partner + k);
@@ -136,7 +134,8 @@ int select_contacts(const ParticleStore& s, NeighborList& list, Index k0, Index 
     _mm512_mask_storeu_pd(hx + k + kLanes, static_cast<__mmask8>(stopped >> 8), zero);
     _mm512_mask_storeu_pd(hy + k + kLanes, static_cast<__mmask8>(stopped >> 8), zero);
     _mm_mask_storeu_epi8(was + k, live, _mm_maskz_mov_epi8(t16, _mm_set1_epi8(1)));
-    _mm512_storeu_si512(b.k + nc, _mm512_maskz_compress_epi32(t16, _mm512_add_epi32(_mm512_set1_epi32(k), lane16)));
+    _mm512_storeu_si512(
+        b.k + nc, _mm512_maskz_compress_epi32(t16, _mm512_add_epi32(_mm512_set1_epi32(k), lane16)));
     _mm512_storeu_si512(b.i + nc, _mm512_maskz_compress_epi32(t16, vi16));
     _mm512_storeu_si512(b.j + nc, _mm512_maskz_compress_epi32(t16, vj16));
     for (int h = 0; h < 2; ++h) {
@@ -146,7 +145,8 @@ int select_contacts(const ParticleStore& s, NeighborList& list, Index k0, Index 
       _mm512_storeu_pd(b.dy + nc, _mm512_maskz_compress_pd(t, dys[h]));
       _mm512_storeu_pd(b.ri + nc, _mm512_maskz_compress_pd(t, ris[h]));
       _mm512_storeu_pd(b.rj + nc, _mm512_maskz_compress_pd(t, rjs[h]));
-      _mm512_storeu_pd(b.meff + nc, _mm512_maskz_compress_pd(t, _mm512_maskz_loadu_pd(t, meff + kh)));
+      _mm512_storeu_pd(b.meff + nc,
+                       _mm512_maskz_compress_pd(t, _mm512_maskz_loadu_pd(t, meff + kh)));
       if constexpr (Friction) {
         _mm512_storeu_pd(b.hx + nc, _mm512_maskz_compress_pd(t, _mm512_maskz_loadu_pd(t, hx + kh)));
         _mm512_storeu_pd(b.hy + nc, _mm512_maskz_compress_pd(t, _mm512_maskz_loadu_pd(t, hy + kh)));
@@ -204,8 +204,8 @@ void evaluate_contacts(const ParticleStore& s, const HookeParams& p, int nc, Con
     double hx = Friction ? b.hx[c] : 0.0, hy = Friction ? b.hy[c] : 0.0;
     const double wsum = Friction ? Ri * w[i] + Rj * w[j] : 0.0;
     const ContactResult r = hooke_history_contact<UpdateHistory, Friction>(
-        p, dx, dy, dx * dx + dy * dy, Ri + Rj, vx[i] - vx[j], vy[i] - vy[j], wsum, b.meff[c],
-        hx, hy);
+        p, dx, dy, dx * dx + dy * dy, Ri + Rj, vx[i] - vx[j], vy[i] - vy[j], wsum, b.meff[c], hx,
+        hy);
     b.fx[c] = r.fx;
     b.fy[c] = r.fy;
     if constexpr (Friction) {
@@ -270,16 +270,9 @@ void all_colours(ParticleStore& s, NeighborList& list, const HookeParams& p) {
 
 void accumulate_pair_forces(ParticleStore& s, NeighborList& list, const HookeParams& p,
                             bool update_history) {
-  // Four instances: the setup pass (no history update) and mu = 0 (no tangential work).
-  const bool friction = !frictionless(p);
-  if (update_history && friction)
-    all_colours<true, true>(s, list, p);
-  else if (update_history)
-    all_colours<true, false>(s, list, p);
-  else if (friction)
-    all_colours<false, true>(s, list, p);
-  else
-    all_colours<false, false>(s, list, p);
+  with_law_variant(update_history, p, [&](auto update, auto friction) {
+    all_colours<decltype(update)::value, decltype(friction)::value>(s, list, p);
+  });
 }
 
 }  // namespace silodem

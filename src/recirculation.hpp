@@ -12,8 +12,9 @@ namespace silodem {
 /// local free surface (the highest top y_k + R_k of the pile's grains whose x overlaps the
 /// column [x - R - R_k, x + R + R_k]; the pile is the grains that touch another particle or
 /// the floor, so grains still falling from an earlier pour do not count); if it would still
-/// overlap a grain it is raised by R until it does not. Velocity, spin and all its histories are zeroed. Grains are treated in id order,
-/// each seeing those put back before it, so the grain count never changes.
+/// overlap a grain it is raised by R until it does not. Velocity, spin and all its histories are
+/// zeroed. Grains are treated in id order, each seeing those put back before it, so the grain count
+/// never changes.
 struct RecirculationParams {
   bool enabled = true;
   double depth = 1.5;

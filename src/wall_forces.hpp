@@ -7,17 +7,17 @@ namespace silodem {
 /// Contact of grain (x, y, R) with a flat partner of infinite mass: the side walls, the
 /// analytic floor or an orifice edge. (dx, dy) points from the contact point to the centre.
 template <bool UpdateHistory, bool Friction>
-inline void flat_contact(const HookeParams& p, double dx, double dy, double R, double vx,
-                         double vy, double w, double m, double& fx, double& fy, double& t,
-                         double& sx, double& sy) {
+inline void flat_contact(const HookeParams& p, double dx, double dy, double R, double vx, double vy,
+                         double w, double m, double& fx, double& fy, double& t, double& sx,
+                         double& sy) {
   const double rsq = dx * dx + dy * dy;
   if (rsq > R * R) {
     sx = 0.0;
     sy = 0.0;
     return;
   }
-  const ContactResult c = hooke_history_contact<UpdateHistory, Friction>(p, dx, dy, rsq, R, vx, vy, R * w, m,
-                                                                sx, sy);
+  const ContactResult c =
+      hooke_history_contact<UpdateHistory, Friction>(p, dx, dy, rsq, R, vx, vy, R * w, m, sx, sy);
   fx += c.fx;
   fy += c.fy;
   t -= R * c.tor;

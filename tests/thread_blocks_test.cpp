@@ -1,16 +1,19 @@
 // The threads' shares of the pair blocks and of the particles: every block and particle in
 // exactly one share, shares contiguous and in thread order, and the block work balanced.
+#include "thread_blocks.hpp"
+
 #include <gtest/gtest.h>
 
 #include <algorithm>
 
 #include "test_support.hpp"
-#include "thread_blocks.hpp"
 
 namespace silodem {
 namespace {
 
-long block_work_of(const NeighborList& list, int b) { return run_work(list, {b, b + 1}); }
+long block_work_of(const NeighborList& list, int b) {
+  return run_work(list, {b, b + 1});
+}
 
 TEST(ThreadBlocks, RunsCoverEveryBlockOnceInOrderAndBalanceTheWork) {
   const LammpsData d = read_lammps_data(test::data_path("settled_w40_mu0.1.data"), 2);
