@@ -85,4 +85,11 @@ void EventRecorder::load_state(const std::vector<double>& f64, const std::vector
     exit_hash_[k] = static_cast<std::uint64_t>(i64[n + exit_counts_.size() + k]);
 }
 
+std::string EventRecorder::exit_text() const {
+  std::string s;
+  for (std::size_t k = 0; k < exit_counts_.size(); ++k)
+    s += fmt::format("{}{} {}", k ? ", " : "", names_[k], exit_counts_[k]);
+  return s.empty() ? "none" : s;
+}
+
 }  // namespace silodem

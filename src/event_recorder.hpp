@@ -33,6 +33,8 @@ class EventRecorder : public StepObserver, public Stateful {
   const JamDetector& detector() const { return detector_; }
   /// Exits of every scene orifice since the run started.
   const std::vector<std::int64_t>& exit_counts() const { return exit_counts_; }
+  /// The same as text: "small 12, large 40" (restored with the rest on a resume).
+  std::string exit_text() const;
   const std::vector<int>& tracked() const { return tracked_; }
   const std::vector<std::string>& names() const { return names_; }
   /// Earliest step a future event can refer to (the last exit of a flowing tracked orifice).

@@ -27,9 +27,9 @@ std::string format_duration(double s) {
   return fmt::format("{}s", t);
 }
 
-ProgressReporter::ProgressReporter(RunLog& log, const ExitCounter& exits, Step end_step,
-                                   double every_seconds)
-    : log_(log), exits_(exits), end_step_(end_step), every_(every_seconds) {}
+ProgressReporter::ProgressReporter(RunLog& log, std::function<std::string()> exits_text,
+                                   Step end_step, double every_seconds)
+    : log_(log), exits_text_(std::move(exits_text)), end_step_(end_step), every_(every_seconds) {}
 
 void ProgressReporter::on_start(const Simulation& sim) {
   start_ = last_live_ = last_plain_ = window_t_ = Clock::now();
@@ -48,7 +48,7 @@ std::string ProgressReporter::line(const Simulation& sim, Clock::time_point now)
   const double eta = rate_ > 0 ? static_cast<double>(end_step_ - sim.step_count()) / rate_ : -1;
   return fmt::format("step {}/{}  t {:.3f} tau  {:.0f} steps/s  ETA {}  out: {}",
                      sim.step_count(), end_step_, sim.time(), rate_, format_duration(eta),
-                     exits_.text());
+                     exits_text_());
 }
 
 void ProgressReporter::on_step(const Simulation& sim) {
@@ -77,7 +77,7 @@ void ProgressReporter::on_end(const Simulation& sim) {
   log_.info(fmt::format("progress: step {}/{}  t {:.3f} tau  {:.0f} steps/s  out: {}",
                         sim.step_count(), end_step_, sim.time(),
                         s > 0 ? static_cast<double>(sim.step_count() - start_step_) / s : 0.0,
-                        exits_.text()));
+                        exits_text_()));
 }
 
 }  // namespace silodem

@@ -1,8 +1,8 @@
 #pragma once
 #include <chrono>
+#include <functional>
 #include <string>
 
-#include "exit_counter.hpp"
 #include "run_log.hpp"
 #include "step_observer.hpp"
 
@@ -15,7 +15,9 @@ std::string format_duration(double seconds);
 /// terminal, and a plain line (terminal if not live, and log) every `every_seconds` of wall time.
 class ProgressReporter : public StepObserver {
  public:
-  ProgressReporter(RunLog& log, const ExitCounter& exits, Step end_step, double every_seconds);
+  /// exits_text: the exits per orifice so far, e.g. "small 12, large 40".
+  ProgressReporter(RunLog& log, std::function<std::string()> exits_text, Step end_step,
+                   double every_seconds);
   void on_start(const Simulation& sim) override;
   void on_step(const Simulation& sim) override;
   void on_end(const Simulation& sim) override;
@@ -25,7 +27,7 @@ class ProgressReporter : public StepObserver {
   std::string line(const Simulation& sim, Clock::time_point now);
 
   RunLog& log_;
-  const ExitCounter& exits_;
+  std::function<std::string()> exits_text_;
   Step end_step_;
   double every_;
   Clock::time_point start_, last_live_, last_plain_, window_t_;

@@ -14,7 +14,6 @@
 
 #include "config.hpp"
 #include "dump_writer.hpp"
-#include "exit_counter.hpp"
 #include "hash_logger.hpp"
 #include "progress_reporter.hpp"
 #include "run_directory.hpp"
@@ -134,9 +133,10 @@ int drive_run(RunLog& log, const Config& c, const RunDirectory& dir, const Domai
               Simulation& sim, RunRecords& records, const CheckpointData* resumed) {
   const std::size_t n = sim.store().size();
   RunDriver driver(sim);
-  const ExitCounter& exits = driver.emplace<ExitCounter>(orifice_names(c));
   if (resumed) records.resume_from(*resumed);
   records.add_recorders(driver, sim);
+  // Exits since the run started (a resumed run's include those before the checkpoint).
+  const EventRecorder& exits = *records.recorder();
   driver.emplace<HashLogger>(log, c.output.hash_every);
   const DumpWriter* dumps = nullptr;
   if (c.output.dump_every > 0 || !c.output.dump_steps.empty())
@@ -145,7 +145,8 @@ int drive_run(RunLog& log, const Config& c, const RunDirectory& dir, const Domai
                                         c.output.dump_frozen, domain);
   records.add_checkpointer(driver);
   if (resumed) load_observer_states(*resumed, {records.recorder(), records.probe()});
-  driver.emplace<ProgressReporter>(log, exits, c.steps, c.output.progress_every);
+  driver.emplace<ProgressReporter>(log, [&exits] { return exits.exit_text(); }, c.steps,
+                                   c.output.progress_every);
 
   const std::string hash0 = hash_hex(state_hash(sim.store(), sim.list(), sim.step_count()));
   nlohmann::json start{{"step", sim.step_count()},
@@ -172,7 +173,7 @@ int drive_run(RunLog& log, const Config& c, const RunDirectory& dir, const Domai
                        r.wall_seconds > 0 ? steps / r.wall_seconds : 0.0,
                        steps > 0 ? r.wall_seconds * 1e9 / (steps * static_cast<double>(n)) : 0.0,
                        sim.rebuilds()));
-  log.info(fmt::format("exits: {}", exits.text()));
+  log.info(fmt::format("exits: {}", exits.exit_text()));
   if (dumps)
     log.info(fmt::format("dumps: {} frames in {}", dumps->frames(), RunDirectory::kDumpFile));
   const bool interrupted = r.stopped_early && g_stop.load();

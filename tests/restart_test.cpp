@@ -6,6 +6,7 @@
 #include <fstream>
 #include <functional>
 #include <memory>
+#include <sstream>
 
 #include <nlohmann/json.hpp>
 
@@ -118,6 +119,17 @@ class Restart : public ::testing::Test {
     EXPECT_EQ(state_changes(dir), state_changes(baseline_));
     const auto summary = nlohmann::json::parse(test::read_file_text(dir / "summary.json"));
     EXPECT_EQ(summary.value("state_hash", ""), hash_.second);
+    // The log's exit tally counts the exits before the checkpoint too.
+    EXPECT_EQ(last_exits_line(dir), last_exits_line(baseline_));
+  }
+
+  /// The last "exits: small N, large M" line of a run directory's log.
+  static std::string last_exits_line(const fs::path& dir) {
+    std::istringstream log(test::read_file_text(dir / "log.txt"));
+    std::string line, last;
+    while (std::getline(log, line))
+      if (line.rfind("exits: ", 0) == 0) last = line;
+    return last;
   }
 
   static inline std::unique_ptr<test::TempFolder> suite_;
