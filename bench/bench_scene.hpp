@@ -1,5 +1,6 @@
 #pragma once
 // Benchmark scenes: the shared LAMMPS reference state, tiled side by side to reach any size.
+#include <map>
 #include <string>
 
 #include "lammps_io.hpp"
@@ -13,13 +14,18 @@ inline std::string reference_data() {
 }
 
 /// `copies` copies of the reference silo (90 d wide) side by side, each with its two orifices;
-/// ids stay unique. The walls bound the whole row.
+/// ids stay unique. The walls bound the whole row. `data` may name another settled state of
+/// the same orifice layout (small 4 d orifice at x = 25, large 8 d one at x = 65: any w = 40
+/// silo, such as the paper's 190 d wide one); its box gives the silo width.
 /// With analytic_floor, the frozen floor particles are dropped and the analytic floor (plane at
 /// the particles' top, y = 5.05, with the same orifice edges) takes their place.
 inline Simulation tiled_reference(int copies, int block_w = 2, int block_h = 0,
                                   double skin = 0.2, bool analytic_floor = false,
-                                  double mu = 0.1) {
-  static const LammpsData d = read_lammps_data(reference_data(), 2);
+                                  double mu = 0.1, const std::string& data = reference_data()) {
+  static std::map<std::string, LammpsData> cache;
+  auto it = cache.find(data);
+  if (it == cache.end()) it = cache.emplace(data, read_lammps_data(data, 2)).first;
+  const LammpsData& d = it->second;
   SimParams p;
   p.contact.mu = mu;
   const double w = d.xhi - d.xlo;

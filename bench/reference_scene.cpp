@@ -44,12 +44,17 @@ int main(int argc, char** argv) {
   std::string floor = "particles";
   app.add_option("--floor", floor, "floor model: particles (the paper's) or analytic")
       ->check(CLI::IsMember({"particles", "analytic"}));
+  std::string data = bench::reference_data();
+  app.add_option("--data", data,
+                 "settled LAMMPS data file with the reference orifice layout (default: the "
+                 "shared reference scene)")
+      ->check(CLI::ExistingFile);
   double mu = 0.1;
   app.add_option("--mu", mu, "friction coefficient (0: frictionless, no tangential law)")
       ->check(CLI::NonNegativeNumber);
   CLI11_PARSE(app, argc, argv);
 
-  Simulation sim = bench::tiled_reference(copies, block_w, block_h, skin, floor == "analytic", mu);
+  Simulation sim = bench::tiled_reference(copies, block_w, block_h, skin, floor == "analytic", mu, data);
   const double n = static_cast<double>(sim.store().size());
   const double c0 = cpu_seconds();
   const auto t0 = std::chrono::steady_clock::now();
