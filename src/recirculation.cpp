@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "wall_forces.hpp"
+
 namespace silodem {
 
 namespace {
@@ -16,7 +18,8 @@ std::vector<std::uint8_t> touching_something(const ParticleStore& s, const Neigh
     if (list.touch[k]) touching[list.pair_owner[k]] = touching[list.partner[k]] = 1;
   if (scene.floor && scene.floor_model == FloorModel::kAnalytic)
     for (std::size_t i = 0; i < s.size(); ++i)
-      if (std::abs(s.y[i] - scene.floor_surface()) < s.radius[i]) touching[i] = 1;
+      if (!s.frozen[i] && touches_analytic_floor(scene, s.x[i], s.y[i], s.radius[i]))
+        touching[i] = 1;
   return touching;
 }
 

@@ -33,28 +33,43 @@ inline void side_wall_force(const HookeParams& p, double W, double x, double R, 
   flat_contact<UpdateHistory, Friction>(p, dx, 0.0, R, vx, vy, w, m, fx, fy, t, sx, sy);
 }
 
+/// The analytic floor's partner of a grain at (x, y) with radius R: false if it is farther
+/// than R from the floor line, else (dx, dy) from the nearest floor point (the plane
+/// y = floor_surface outside the orifices, the nearer orifice edge inside one).
+inline bool analytic_floor_offset(const SceneGeometry& s, double x, double y, double R,
+                                  double& dx, double& dy) {
+  dy = y - s.floor_surface();
+  // Far from the floor: no contact (R <= 1 and grains never sit deeper than R below it).
+  if (dy > R || dy < -R) return false;
+  const int k = s.orifice_at(x);
+  if (k < 0) {
+    dx = 0.0;
+    return true;
+  }
+  const Orifice& o = s.orifices[k];
+  dx = x - ((x - o.left() < o.right() - x) ? o.left() : o.right());
+  return true;
+}
+
+/// Whether a grain touches the analytic floor (the contact test of flat_contact).
+inline bool touches_analytic_floor(const SceneGeometry& s, double x, double y, double R) {
+  double dx = 0.0, dy = 0.0;
+  return analytic_floor_offset(s, x, y, R, dx, dy) && dx * dx + dy * dy <= R * R;
+}
+
 /// Analytic floor: the plane y = floor_surface outside the orifices, and the orifice edges
 /// as corner points, one history per grain.
 template <bool UpdateHistory, bool Friction>
 inline void analytic_floor_force(const HookeParams& p, const SceneGeometry& s, double x, double y,
                                  double R, double vx, double vy, double w, double m, double& fx,
                                  double& fy, double& t, double& sx, double& sy) {
-  const double ys = s.floor_surface();
-  const double dy = y - ys;
-  // Far from the floor: no contact (R <= 1 and grains never sit deeper than R below it).
-  if (dy > R || dy < -R) {
+  double dx = 0.0, dy = 0.0;
+  if (!analytic_floor_offset(s, x, y, R, dx, dy)) {
     sx = 0.0;
     sy = 0.0;
     return;
   }
-  const int k = s.orifice_at(x);
-  if (k < 0) {
-    flat_contact<UpdateHistory, Friction>(p, 0.0, dy, R, vx, vy, w, m, fx, fy, t, sx, sy);
-    return;
-  }
-  const Orifice& o = s.orifices[k];
-  const double ex = (x - o.left() < o.right() - x) ? o.left() : o.right();
-  flat_contact<UpdateHistory, Friction>(p, x - ex, dy, R, vx, vy, w, m, fx, fy, t, sx, sy);
+  flat_contact<UpdateHistory, Friction>(p, dx, dy, R, vx, vy, w, m, fx, fy, t, sx, sy);
 }
 
 }  // namespace silodem
