@@ -5,11 +5,10 @@
 #include <omp.h>
 #include <sys/resource.h>
 
+#include <CLI/CLI.hpp>
 #include <chrono>
 #include <cstdio>
 #include <string>
-
-#include <CLI/CLI.hpp>
 
 #include "bench_scene.hpp"
 #include "state_hash.hpp"
@@ -54,7 +53,8 @@ int main(int argc, char** argv) {
       ->check(CLI::NonNegativeNumber);
   CLI11_PARSE(app, argc, argv);
 
-  Simulation sim = bench::tiled_reference(copies, block_w, block_h, skin, floor == "analytic", mu, data);
+  Simulation sim =
+      bench::tiled_reference(copies, block_w, block_h, skin, floor == "analytic", mu, data);
   const double n = static_cast<double>(sim.store().size());
   const double c0 = cpu_seconds();
   const auto t0 = std::chrono::steady_clock::now();
@@ -66,13 +66,15 @@ int main(int argc, char** argv) {
   rusage u{};
   getrusage(RUSAGE_SELF, &u);
   std::printf(
-      "silodem floor=%s mu=%g threads=%d particles=%.0f steps=%ld loop_time=%.4f s ns_per_particle_step=%.3f "
+      "silodem floor=%s mu=%g threads=%d particles=%.0f steps=%ld loop_time=%.4f s "
+      "ns_per_particle_step=%.3f "
       "steps_per_s=%.1f cpu_ns_per_particle_step=%.3f bytes_per_particle=%.1f "
       "max_rss_bytes_per_particle=%.1f rebuilds=%lld pairs=%zu hash=%s\n",
-      floor.c_str(), mu, omp_get_max_threads(), n, steps, sec, sec * 1e9 / (n * static_cast<double>(steps)),
-      static_cast<double>(steps) / sec, cpu * 1e9 / (n * static_cast<double>(steps)),
-      bytes_per_particle(sim), static_cast<double>(u.ru_maxrss) * 1024.0 / n,
-      static_cast<long long>(sim.rebuilds()), sim.list().num_pairs(),
+      floor.c_str(), mu, omp_get_max_threads(), n, steps, sec,
+      sec * 1e9 / (n * static_cast<double>(steps)), static_cast<double>(steps) / sec,
+      cpu * 1e9 / (n * static_cast<double>(steps)), bytes_per_particle(sim),
+      static_cast<double>(u.ru_maxrss) * 1024.0 / n, static_cast<long long>(sim.rebuilds()),
+      sim.list().num_pairs(),
       hash_hex(state_hash(sim.store(), sim.list(), sim.step_count())).c_str());
   return 0;
 }

@@ -33,7 +33,7 @@ class EventRecorder : public StepObserver, public Stateful {
   const JamDetector& detector() const { return detector_; }
   /// Exits of every scene orifice since the run started.
   const std::vector<std::int64_t>& exit_counts() const { return exit_counts_; }
-  /// The same as text: "small 12, large 40" (restored with the rest on a resume).
+  /// The exit counts as text, "small 12, large 40" (restored with the rest on a resume).
   std::string exit_text() const;
   const std::vector<int>& tracked() const { return tracked_; }
   const std::vector<std::string>& names() const { return names_; }

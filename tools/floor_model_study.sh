@@ -29,7 +29,10 @@ done
 import json, math, pathlib, re, sys
 out = pathlib.Path(sys.argv[1])
 runs = {}  # model -> list of per-seed values
-for d in sorted(p for p in out.iterdir() if p.is_dir()):
+def order(p):  # seed as run, then the particle floor first
+    seed, model = p.name.rsplit("_", 1)
+    return (int(seed) if seed.isdigit() else -1, model != "particles")
+for d in sorted((p for p in out.iterdir() if p.is_dir()), key=order):
     seed, model = d.name.rsplit("_", 1)
     s = json.load(open(d / "summary.json"))
     done = next(l for l in open(d / "log.txt") if l.startswith("done: "))
