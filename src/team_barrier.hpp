@@ -26,7 +26,9 @@ class TeamBarrier {
       generation_.store(gen + 1, std::memory_order_release);
       return;
     }
-    const bool oversubscribed = team_size > omp_get_num_procs();
+    // omp_get_num_procs asks the kernel for the affinity mask on every call: asked once.
+    static const int procs = omp_get_num_procs();
+    const bool oversubscribed = team_size > procs;
     int spins = 0;
     while (generation_.load(std::memory_order_acquire) == gen) {
       if (!oversubscribed && ++spins < kSpinsBeforeYield)
@@ -42,9 +44,11 @@ class TeamBarrier {
   }
 
  private:
-  // About 10 us of spinning, then yields: a busy machine (tests run two at a time) must not
-  // lose whole time slices to a spinning waiter.
-  static constexpr int kSpinsBeforeYield = 500;
+  // About 100 us of spinning (a pause takes 20 ns here), then yields: a busy machine (tests
+  // run two at a time) must not lose whole time slices to a spinning waiter. The waits of the
+  // time step at 2 threads are a few to ~20 us; with 10 us of spinning they often ended in
+  // sched_yield calls, and the step was 4 % slower (bench/RESULTS.md).
+  static constexpr int kSpinsBeforeYield = 5000;
 
   static void pause() {
 #if defined(__x86_64__) || defined(__i386__)
