@@ -2,8 +2,12 @@
 # Times silodem and LAMMPS on the shared reference scene in the same invocation, alternating
 # them, and prints ns per particle-step of each and their ratio.
 #   bench/compare_lammps.sh [--steps N] [--repeats R] [--threads "1 2"] [--build DIR] [--data FILE]
+#                           [--cpus "0 1"]
 # --data: another settled state with the reference orifice layout (small 4 d orifice at x = 25,
 # large 8 d at x = 65), e.g. a paper-scale run's initial.data; its box gives the wall distance.
+# --cpus: also run the one-process pair (LAMMPS np=1 and silodem on 1 thread) pinned to each
+# listed CPU in turn (taskset), and print their ratio per CPU: the vCPUs of a VM can differ
+# in speed by 20 %, which an unpinned pair may straddle.
 # Installs Debian's lammps if `lmp` is missing. LAMMPS runs on 1 MPI rank (and on as many ranks
 # as the largest thread count, for reference).
 set -euo pipefail
@@ -14,6 +18,7 @@ repeats=3
 threads="1 2"
 build="$root/build"
 data="$root/tests/data/settled_w40_mu0.1.data"
+cpus=""
 while [ $# -gt 0 ]; do
   case "$1" in
     --steps) steps="$2"; shift 2 ;;
@@ -21,6 +26,7 @@ while [ $# -gt 0 ]; do
     --threads) threads="$2"; shift 2 ;;
     --build) build="$2"; shift 2 ;;
     --data) data="$2"; shift 2 ;;
+    --cpus) cpus="$2"; shift 2 ;;
     *) echo "unknown option $1" >&2; exit 2 ;;
   esac
 done
@@ -30,6 +36,15 @@ if ! command -v lmp >/dev/null; then
 fi
 bin="$build/bench/silodem_reference_bench"
 [ -x "$bin" ] || { echo "build $bin first (tools/build.sh)" >&2; exit 1; }
+# Ascending, so that each repeat's LAMMPS np=1 time exists before the ratios that use it.
+threads=$(printf '%s\n' $threads | sort -n | uniq | xargs)
+case " $threads " in
+  *" 1 "*) ;;
+  *) echo "--threads \"$threads\": must include 1 (every ratio is taken against LAMMPS on 1 process)" >&2; exit 2 ;;
+esac
+for c in $cpus; do
+  taskset -c "$c" true 2>/dev/null || { echo "--cpus: cannot run on CPU $c (this machine has CPUs 0-$(($(nproc --all) - 1)))" >&2; exit 2; }
+done
 [ -f "$data" ] || { echo "--data $data: no such file (a LAMMPS data file of a settled silo)" >&2; exit 2; }
 data="$(realpath "$data")"
 width=$(awk '/ xlo xhi$/{print $2 - $1; exit}' "$data")
@@ -37,36 +52,65 @@ particles=$(awk '/ atoms$/{print $1; exit}' "$data")
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 
-lammps_ns() {  # ranks -> ns per particle-step
+lammps_ns() {  # ranks [pin prefix...] -> ns per particle-step
   local ranks=$1 out
+  shift
   if [ "$ranks" -eq 1 ]; then
-    out=$(cd "$work" && lmp -in "$here/lammps_silo_bench.in" -var in "$data" -var W "$width" -var N "$steps" -log "$work/l.log" >/dev/null 2>&1; cat "$work/l.log")
+    out=$(cd "$work" && "$@" lmp -in "$here/lammps_silo_bench.in" -var in "$data" -var W "$width" -var N "$steps" -log "$work/l.log" >/dev/null 2>&1; cat "$work/l.log")
   else
     out=$(cd "$work" && mpirun --allow-run-as-root --oversubscribe -np "$ranks" lmp -in "$here/lammps_silo_bench.in" -var in "$data" -var W "$width" -var N "$steps" -log "$work/l.log" >/dev/null 2>&1; cat "$work/l.log")
   fi
   echo "$out" | awk -v n="$particles" -v s="$steps" '/^Loop time of/{printf "%.3f", $4*1e9/(n*s)}'
 }
-silodem_ns() {  # threads -> ns per particle-step (wall clock)
-  OMP_NUM_THREADS=$1 "$bin" --steps "$steps" --data "$data" | sed -n 's/.* ns_per_particle_step=\([0-9.]*\).*/\1/p'
+silodem_ns() {  # threads [pin prefix...] -> ns per particle-step (wall clock)
+  local t=$1
+  shift
+  OMP_NUM_THREADS=$t "$@" "$bin" --steps "$steps" --data "$data" | sed -n 's/.* ns_per_particle_step=\([0-9.]*\).*/\1/p'
 }
 
 echo "machine: $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | xargs), $(nproc --all) cores; date: $(date -u +%Y-%m-%dT%H:%MZ)"
 echo "scene: $data ($particles particles), $steps steps, dt 2.5e-5"
-declare -A best
+declare -A best ratios
+keep_best() {  # key value
+  if [ -z "${best[$1]:-}" ] || awk -v a="$2" -v b="${best[$1]}" 'BEGIN{exit !(a<b)}'; then best[$1]=$2; fi
+}
+# The machine's speed drifts within minutes, so the ratio of the two runs of one pair (taken
+# back to back) is steadier than the ratio of two bests: their median is printed too.
+keep_ratio() {  # key numerator denominator
+  ratios[$1]="${ratios[$1]:-} $(awk -v a="$2" -v b="$3" 'BEGIN{print a/b}')"
+}
+median() {  # values... -> median
+  printf '%s\n' "$@" | sort -g | awk '{v[NR]=$1} END{printf "%.2f", NR%2 ? v[(NR+1)/2] : (v[NR/2]+v[NR/2+1])/2}'
+}
 for r in $(seq 1 "$repeats"); do
   for t in $threads; do
     l=$(lammps_ns "$t"); s=$(silodem_ns "$t")
     echo "repeat $r: lammps np=$t ${l} ns/particle-step | silodem threads=$t ${s} ns/particle-step"
-    for key in "l$t:$l" "s$t:$s"; do
-      k=${key%%:*}; v=${key#*:}
-      if [ -z "${best[$k]:-}" ] || awk -v a="$v" -v b="${best[$k]}" 'BEGIN{exit !(a<b)}'; then best[$k]=$v; fi
-    done
+    keep_best "l$t" "$l"
+    keep_best "s$t" "$s"
+    [ "$t" -eq 1 ] && l1_now=$l
+    keep_ratio "np1/s$t" "$l1_now" "$s"
+  done
+  for c in $cpus; do
+    l=$(lammps_ns 1 taskset -c "$c"); s=$(silodem_ns 1 taskset -c "$c")
+    echo "repeat $r: on CPU $c: lammps np=1 ${l} ns/particle-step | silodem threads=1 ${s} ns/particle-step"
+    keep_best "l1@$c" "$l"
+    keep_best "s1@$c" "$s"
+    keep_ratio "np1/s1@$c" "$l" "$s"
   done
 done
-echo "best of $repeats (ns per particle-step):"
+echo "best of $repeats (ns per particle-step), and the median over the repeats of each pair's ratio:"
 for t in $threads; do
   printf "  threads/ranks=%s  lammps %s  silodem %s  lammps(np=1)/silodem = %.2fx  lammps(np=%s)/silodem = %.2fx\n" \
     "$t" "${best[l$t]}" "${best[s$t]}" \
     "$(awk -v a="${best[l1]}" -v b="${best[s$t]}" 'BEGIN{print a/b}')" "$t" \
     "$(awk -v a="${best[l$t]}" -v b="${best[s$t]}" 'BEGIN{print a/b}')"
+  # shellcheck disable=SC2086  # the list is split on purpose
+  echo "    median of the repeats' lammps(np=1)/silodem(threads=$t): $(median ${ratios[np1/s$t]})x"
+done
+for c in $cpus; do
+  printf "  pinned to CPU %s:  lammps np=1 %s  silodem 1 thread %s  lammps(np=1)/silodem = %.2fx\n" \
+    "$c" "${best[l1@$c]}" "${best[s1@$c]}" "$(awk -v a="${best[l1@$c]}" -v b="${best[s1@$c]}" 'BEGIN{print a/b}')"
+  # shellcheck disable=SC2086
+  echo "    median of the repeats' ratio on CPU $c: $(median ${ratios[np1/s1@$c]})x"
 done
