@@ -88,8 +88,9 @@ for r in $(seq 1 "$repeats"); do
     echo "repeat $r: lammps np=$t ${l} ns/particle-step | silodem threads=$t ${s} ns/particle-step"
     keep_best "l$t" "$l"
     keep_best "s$t" "$s"
-    [ "$t" -eq 1 ] && l1_now=$l
+    [ "$t" -eq 1 ] && l1_now=$l && s1_now=$s
     keep_ratio "np1/s$t" "$l1_now" "$s"
+    keep_ratio "s1/s$t" "$s1_now" "$s"
   done
   for c in $cpus; do
     l=$(lammps_ns 1 taskset -c "$c"); s=$(silodem_ns 1 taskset -c "$c")
@@ -106,7 +107,8 @@ for t in $threads; do
     "$(awk -v a="${best[l1]}" -v b="${best[s$t]}" 'BEGIN{print a/b}')" "$t" \
     "$(awk -v a="${best[l$t]}" -v b="${best[s$t]}" 'BEGIN{print a/b}')"
   # shellcheck disable=SC2086  # the list is split on purpose
-  echo "    median of the repeats' lammps(np=1)/silodem(threads=$t): $(median ${ratios[np1/s$t]})x"
+  echo "    median of the repeats' lammps(np=1)/silodem(threads=$t): $(median ${ratios[np1/s$t]})x;" \
+    "silodem threads=1/threads=$t: $(median ${ratios[s1/s$t]})x"
 done
 for c in $cpus; do
   printf "  pinned to CPU %s:  lammps np=1 %s  silodem 1 thread %s  lammps(np=1)/silodem = %.2fx\n" \
