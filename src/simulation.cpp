@@ -170,19 +170,30 @@ void Simulation::step() {
   const bool pending = kick_pending_;
   const WatchLines lines = watch_lines();
   DriftReport drift;
-  // One parallel region per step: kick-drift, (rarely) rebuild, pair and wall forces.
+  const auto must_rebuild = [&](const DriftReport& r) {
+    return every_step || r.nonfinite > 0 || r.max_disp_sq > half_skin * half_skin;
+  };
+  const auto forces = [&] {
+    accumulate_pair_forces(store_, list_, p, true);
+    flat_wall_forces(store_, params_.scene, p, wall_candidates_, floor_candidates_, true);
+  };
+  // One parallel region per step: kick-drift, then pair and wall forces. A step that must
+  // rebuild the list leaves the region after the kick-drift, so that the rebuild runs on
+  // the whole team (a nested region would run it on one thread), and opens a second one.
   run_team(parallel_step(), [&] {
     const int t = omp_get_thread_num(), nt = omp_get_num_threads();
     // The particles of this thread's pair blocks: they stay in its cache between phases.
     const DriftReport mine = kick_drift_team(store_, p.dt, gravity(), lines,
                                              pending, thread_particle_share(list_, store_.size(), t, nt));
     if (t == 0) drift = mine;
-    // Serial inside the region (nested regions run on one thread): rebuilds are rare.
-    if (every_step || mine.nonfinite > 0 || mine.max_disp_sq > half_skin * half_skin)
-      team_single([&] { rebuild(); });
-    accumulate_pair_forces(store_, list_, p, true);
-    flat_wall_forces(store_, params_.scene, p, wall_candidates_, floor_candidates_, true);
+    // Every thread has the same report, so all leave together or none does.
+    if (must_rebuild(mine)) return;
+    forces();
   });
+  if (must_rebuild(drift)) {
+    rebuild();
+    run_team(parallel_step(), forces);
+  }
   kick_pending_ = true;
   ++step_;
   detect_exits_and_recirculate(drift);
