@@ -47,7 +47,7 @@ class TeamBarrier {
   // About 100 us of spinning (a pause takes 20 ns here), then yields: a busy machine (tests
   // run two at a time) must not lose whole time slices to a spinning waiter. The waits of the
   // time step at 2 threads are a few to ~20 us; with 10 us of spinning they often ended in
-  // sched_yield calls, and the step was 4 % slower (bench/RESULTS.md).
+  // sched_yield calls, and the step was about 3 % slower (bench/RESULTS.md).
   static constexpr int kSpinsBeforeYield = 5000;
 
   static void pause() {
