@@ -82,9 +82,14 @@ keep_ratio() {  # key numerator denominator
 median() {  # values... -> median
   printf '%s\n' "$@" | sort -g | awk '{v[NR]=$1} END{printf "%.2f", NR%2 ? v[(NR+1)/2] : (v[NR/2]+v[NR/2+1])/2}'
 }
+measured() {  # what value -> the value, or an error naming the run that printed no time
+  [ -n "$2" ] || { echo "$1 printed no time (run it alone to see why)" >&2; exit 1; }
+  echo "$2"
+}
 for r in $(seq 1 "$repeats"); do
   for t in $threads; do
-    l=$(lammps_ns "$t"); s=$(silodem_ns "$t")
+    l=$(measured "lammps np=$t" "$(lammps_ns "$t")")
+    s=$(measured "silodem threads=$t ($bin)" "$(silodem_ns "$t")")
     echo "repeat $r: lammps np=$t ${l} ns/particle-step | silodem threads=$t ${s} ns/particle-step"
     keep_best "l$t" "$l"
     keep_best "s$t" "$s"
@@ -93,7 +98,8 @@ for r in $(seq 1 "$repeats"); do
     keep_ratio "s1/s$t" "$s1_now" "$s"
   done
   for c in $cpus; do
-    l=$(lammps_ns 1 taskset -c "$c"); s=$(silodem_ns 1 taskset -c "$c")
+    l=$(measured "lammps np=1 on CPU $c" "$(lammps_ns 1 taskset -c "$c")")
+    s=$(measured "silodem threads=1 on CPU $c" "$(silodem_ns 1 taskset -c "$c")")
     echo "repeat $r: on CPU $c: lammps np=1 ${l} ns/particle-step | silodem threads=1 ${s} ns/particle-step"
     keep_best "l1@$c" "$l"
     keep_best "s1@$c" "$s"
