@@ -86,23 +86,24 @@ measured() {  # what value -> the value, or an error naming the run that printed
   [ -n "$2" ] || { echo "$1 printed no time (run it alone to see why)" >&2; exit 1; }
   echo "$2"
 }
+run_pair() {  # tag label ranks-and-threads [pin prefix...]: one LAMMPS and one silodem run
+  local tag=$1 label=$2 n=$3
+  shift 3
+  l=$(measured "lammps np=$n$label" "$(lammps_ns "$n" "$@")")
+  s=$(measured "silodem threads=$n$label" "$(silodem_ns "$n" "$@")")
+  echo "repeat $r:$label lammps np=$n ${l} ns/particle-step | silodem threads=$n ${s} ns/particle-step"
+  keep_best "l$tag" "$l"
+  keep_best "s$tag" "$s"
+}
 for r in $(seq 1 "$repeats"); do
   for t in $threads; do
-    l=$(measured "lammps np=$t" "$(lammps_ns "$t")")
-    s=$(measured "silodem threads=$t ($bin)" "$(silodem_ns "$t")")
-    echo "repeat $r: lammps np=$t ${l} ns/particle-step | silodem threads=$t ${s} ns/particle-step"
-    keep_best "l$t" "$l"
-    keep_best "s$t" "$s"
+    run_pair "$t" "" "$t"
     [ "$t" -eq 1 ] && l1_now=$l && s1_now=$s
     keep_ratio "np1/s$t" "$l1_now" "$s"
     keep_ratio "s1/s$t" "$s1_now" "$s"
   done
   for c in $cpus; do
-    l=$(measured "lammps np=1 on CPU $c" "$(lammps_ns 1 taskset -c "$c")")
-    s=$(measured "silodem threads=1 on CPU $c" "$(silodem_ns 1 taskset -c "$c")")
-    echo "repeat $r: on CPU $c: lammps np=1 ${l} ns/particle-step | silodem threads=1 ${s} ns/particle-step"
-    keep_best "l1@$c" "$l"
-    keep_best "s1@$c" "$s"
+    run_pair "1@$c" " on CPU $c:" 1 taskset -c "$c"
     keep_ratio "np1/s1@$c" "$l" "$s"
   done
 done
