@@ -90,13 +90,14 @@ void Simulation::collect_flat_wall_candidates() {
   }
 }
 
-void Simulation::evaluate_forces(bool update_history) {
+void Simulation::forces_team(bool update_history) {
   const HookeParams& p = params_.contact;
-  run_team(parallel_step(), [&] {
-    accumulate_pair_forces(store_, list_, p, update_history);
-    flat_wall_forces(store_, params_.scene, p, wall_candidates_, floor_candidates_,
-                     update_history);
-  });
+  accumulate_pair_forces(store_, list_, p, update_history);
+  flat_wall_forces(store_, params_.scene, p, wall_candidates_, floor_candidates_, update_history);
+}
+
+void Simulation::evaluate_forces(bool update_history) {
+  run_team(parallel_step(), [&] { forces_team(update_history); });
 }
 
 void Simulation::finish_kick() const {
@@ -173,10 +174,6 @@ void Simulation::step() {
   const auto must_rebuild = [&](const DriftReport& r) {
     return every_step || r.nonfinite > 0 || r.max_disp_sq > half_skin * half_skin;
   };
-  const auto forces = [&] {
-    accumulate_pair_forces(store_, list_, p, true);
-    flat_wall_forces(store_, params_.scene, p, wall_candidates_, floor_candidates_, true);
-  };
   // One parallel region per step: kick-drift, then pair and wall forces. A step that must
   // rebuild the list leaves the region after the kick-drift, so that the rebuild runs on
   // the whole team (a nested region would run it on one thread), and opens a second one.
@@ -188,11 +185,11 @@ void Simulation::step() {
     if (t == 0) drift = mine;
     // Every thread has the same report, so all leave together or none does.
     if (must_rebuild(mine)) return;
-    forces();
+    forces_team(true);
   });
   if (must_rebuild(drift)) {
     rebuild();
-    run_team(parallel_step(), forces);
+    evaluate_forces(true);
   }
   kick_pending_ = true;
   ++step_;

@@ -105,6 +105,9 @@ class Simulation {
   /// rebuild(), where prior_index[i] is the index particle i had when the list was built.
   void rebuild_from(std::span<const Index> prior_index);
   void collect_flat_wall_candidates();
+  /// Pair and wall forces, called by every thread of a team (a team function).
+  void forces_team(bool update_history);
+  /// forces_team in a region of its own.
   void evaluate_forces(bool update_history);
   /// Applies the deferred second half-kick, if any (logically const: completes the step).
   void finish_kick() const;
