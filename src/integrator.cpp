@@ -12,8 +12,19 @@ namespace silodem {
 
 namespace {
 
-/// Kick-drift of particles [lo, hi); returns that range's report.
-template <bool PendingKick>
+/// What kick_drift_range reports.
+enum class Watch {
+  kAll,          // the whole DriftReport
+  kPositions,    // as kAll, but new_exits counts every mobile grain below the exit line,
+                 // exited or not (an upper bound; no byte array in the loop, which would
+                 // make g++ vectorise 64 particles at a time and leave long scalar tails)
+  kNothing,      // no report (the fused step knows it already)
+};
+
+/// Kick-drift of particles [lo, hi); returns that range's report. With Apply = false it
+/// only computes the report the same kick-drift would give, storing nothing (the same
+/// arithmetic, so the same bits).
+template <bool PendingKick, bool Apply, Watch What = Watch::kAll>
 DriftReport kick_drift_range(ParticleStore& s, double dt, double g, const WatchLines& lines,
                              long lo, long hi) {
   const double dth = 0.5 * dt;
@@ -38,29 +49,42 @@ DriftReport kick_drift_range(ParticleStore& s, double dt, double g, const WatchL
   for (long i = lo; i < hi; ++i) {
     const double dtfm = dth * im[i];
     const double dtir = dth * ii[i];
+    double vxi = vx[i], vyi = vy[i], wi = w[i];
     if constexpr (PendingKick) {
-      vx[i] += dtfm * fx[i];
-      vy[i] += dtfm * fy[i];
-      w[i] += dtir * tq[i];
+      vxi += dtfm * fx[i];
+      vyi += dtfm * fy[i];
+      wi += dtir * tq[i];
     }
-    vx[i] += dtfm * fx[i];
-    vy[i] += dtfm * fy[i];
-    x[i] += dt * vx[i];
-    y[i] += dt * vy[i];
-    w[i] += dtir * tq[i];
-    fx[i] = 0.0;
-    // Gravity first, as LAMMPS adds it (after the pairs there; the sum differs by round-off).
-    fy[i] = im[i] != 0.0 ? -(m[i] * g) : 0.0;
-    tq[i] = 0.0;
-    const double ddx = x[i] - xb[i], ddy = y[i] - yb[i];
-    const double d2 = ddx * ddx + ddy * ddy;
-    dmax = d2 > dmax ? d2 : dmax;
-    // A NaN is no larger than anything: counted apart so that it forces a rebuild (which
-    // names the particle).
-    nonfinite += d2 <= std::numeric_limits<double>::max() ? 0 : 1;
-    const bool mobile = im[i] != 0.0;
-    new_exits += mobile && exited[i] == 0 && y[i] < exit_y ? 1 : 0;
-    below_removal += mobile && y[i] < removal_y ? 1 : 0;
+    vxi += dtfm * fx[i];
+    vyi += dtfm * fy[i];
+    const double xi = x[i] + dt * vxi;
+    const double yi = y[i] + dt * vyi;
+    wi += dtir * tq[i];
+    if constexpr (Apply) {
+      vx[i] = vxi;
+      vy[i] = vyi;
+      x[i] = xi;
+      y[i] = yi;
+      w[i] = wi;
+      fx[i] = 0.0;
+      // Gravity first, as LAMMPS adds it (after the pairs there; the sum differs by round-off).
+      fy[i] = im[i] != 0.0 ? -(m[i] * g) : 0.0;
+      tq[i] = 0.0;
+    }
+    if constexpr (What != Watch::kNothing) {
+      const double ddx = xi - xb[i], ddy = yi - yb[i];
+      const double d2 = ddx * ddx + ddy * ddy;
+      dmax = d2 > dmax ? d2 : dmax;
+      // A NaN is no larger than anything: counted apart so that it forces a rebuild (which
+      // names the particle).
+      nonfinite += d2 <= std::numeric_limits<double>::max() ? 0 : 1;
+      const bool mobile = im[i] != 0.0;
+      if constexpr (What == Watch::kAll)
+        new_exits += mobile && exited[i] == 0 && yi < exit_y ? 1 : 0;
+      else
+        new_exits += mobile && yi < exit_y ? 1 : 0;
+      below_removal += mobile && yi < removal_y ? 1 : 0;
+    }
   }
   return {dmax, new_exits, below_removal, nonfinite};
 }
@@ -68,11 +92,36 @@ DriftReport kick_drift_range(ParticleStore& s, double dt, double g, const WatchL
 DriftReport kick_drift_share(ParticleStore& s, double dt, double g, const WatchLines& lines,
                              bool pending_kick, std::pair<long, long> share) {
   const auto [lo, hi] = share;
-  return pending_kick ? kick_drift_range<true>(s, dt, g, lines, lo, hi)
-                      : kick_drift_range<false>(s, dt, g, lines, lo, hi);
+  return pending_kick ? kick_drift_range<true, true>(s, dt, g, lines, lo, hi)
+                      : kick_drift_range<false, true>(s, dt, g, lines, lo, hi);
 }
 
 }  // namespace
+
+void kick_drift_particles(ParticleStore& s, double dt, double g, const WatchLines& lines,
+                          bool pending_kick, long lo, long hi) {
+  if (pending_kick)
+    kick_drift_range<true, true, Watch::kNothing>(s, dt, g, lines, lo, hi);
+  else
+    kick_drift_range<false, true, Watch::kNothing>(s, dt, g, lines, lo, hi);
+}
+
+DriftReport predict_kick_drift(const ParticleStore& s, double dt, double g,
+                               const WatchLines& lines, long lo, long hi) {
+  // Nothing is written with Apply = false.
+  ParticleStore& read_only = const_cast<ParticleStore&>(s);
+  DriftReport r = kick_drift_range<true, false, Watch::kPositions>(read_only, dt, g, lines, lo, hi);
+  // Grains below the exit line are few and in the blocks over the orifices: only there are
+  // the exit marks read.
+  if (r.new_exits > 0)
+    r.new_exits = kick_drift_range<true, false>(read_only, dt, g, lines, lo, hi).new_exits;
+  return r;
+}
+
+DriftReport merge_reports(const DriftReport& a, const DriftReport& b) {
+  return {std::max(a.max_disp_sq, b.max_disp_sq), a.new_exits + b.new_exits,
+          a.below_removal + b.below_removal, a.nonfinite + b.nonfinite};
+}
 
 DriftReport kick_drift(ParticleStore& s, double dt, double g, const WatchLines& lines,
                        bool pending_kick) {
@@ -94,42 +143,39 @@ struct alignas(64) PartialReport {
 };
 
 constexpr int kMaxTeam = 1024;
-PartialReport g_partial[kMaxTeam];
+// Two sets, alternating with the barrier's generation, so that two reductions need no
+// barrier between them: a thread can only reach the next-but-one after all have read this one.
+PartialReport g_partial[2][kMaxTeam];
 
 }  // namespace
 
-DriftReport kick_drift_team(ParticleStore& s, double dt, double g, const WatchLines& lines,
-                            bool pending_kick, std::pair<long, long> share) {
+DriftReport reduce_report_team(const DriftReport& mine) {
   const int nt = omp_get_num_threads();
-  if (nt == 1) return kick_drift_share(s, dt, g, lines, pending_kick, share);
+  if (nt == 1) return mine;
   if (nt > kMaxTeam) {
     // A team larger than the slots: combine under a lock (rare, slower).
-    DriftReport mine = kick_drift_share(s, dt, g, lines, pending_kick, share);
     static DriftReport shared;
     team_single([] { shared = DriftReport{}; });
 #pragma omp critical(silodem_drift_report)
-    {
-      shared.max_disp_sq = std::max(shared.max_disp_sq, mine.max_disp_sq);
-      shared.new_exits += mine.new_exits;
-      shared.below_removal += mine.below_removal;
-      shared.nonfinite += mine.nonfinite;
-    }
+    shared = merge_reports(shared, mine);
     team_barrier();
-    mine = shared;
+    const DriftReport all = shared;
     team_barrier();
-    return mine;
+    return all;
   }
-  g_partial[omp_get_thread_num()].report = kick_drift_share(s, dt, g, lines, pending_kick, share);
+  // Every thread enters between the same two barriers: it sees the same generation.
+  PartialReport* slots = g_partial[TeamBarrier::shared().generation() & 1u];
+  slots[omp_get_thread_num()].report = mine;
   team_barrier();
   // Max and integer sum: every thread gets the same value, whatever the order.
   DriftReport all;
-  for (int t = 0; t < nt; ++t) {
-    all.max_disp_sq = std::max(all.max_disp_sq, g_partial[t].report.max_disp_sq);
-    all.new_exits += g_partial[t].report.new_exits;
-    all.below_removal += g_partial[t].report.below_removal;
-    all.nonfinite += g_partial[t].report.nonfinite;
-  }
+  for (int t = 0; t < nt; ++t) all = merge_reports(all, slots[t].report);
   return all;
+}
+
+DriftReport kick_drift_team(ParticleStore& s, double dt, double g, const WatchLines& lines,
+                            bool pending_kick, std::pair<long, long> share) {
+  return reduce_report_team(kick_drift_share(s, dt, g, lines, pending_kick, share));
 }
 
 void second_kick(ParticleStore& s, double dt) {
@@ -155,16 +201,16 @@ void second_kick(ParticleStore& s, double dt) {
 
 namespace {
 
-template <bool UpdateHistory, bool Friction>
+template <bool UpdateHistory, bool Friction, class Loop>
 void flat_walls(ParticleStore& s, const SceneGeometry& scene, const HookeParams& p,
-                std::span<const Index> walls, std::span<const Index> floor) {
-  team_for_static(static_cast<long>(walls.size()), [&](long q) {
+                std::span<const Index> walls, std::span<const Index> floor, Loop&& loop) {
+  loop(static_cast<long>(walls.size()), [&](long q) {
     const Index i = walls[q];
     side_wall_force<UpdateHistory, Friction>(p, scene.width, s.x[i], s.radius[i], s.vx[i], s.vy[i],
                                              s.omega[i], s.mass[i], s.fx[i], s.fy[i], s.torque[i],
                                              s.wall_sx[i], s.wall_sy[i]);
   });
-  team_for_static(static_cast<long>(floor.size()), [&](long q) {
+  loop(static_cast<long>(floor.size()), [&](long q) {
     const Index i = floor[q];
     analytic_floor_force<UpdateHistory, Friction>(p, scene, s.x[i], s.y[i], s.radius[i], s.vx[i],
                                                   s.vy[i], s.omega[i], s.mass[i], s.fx[i], s.fy[i],
@@ -178,8 +224,20 @@ void flat_wall_forces(ParticleStore& s, const SceneGeometry& scene, const HookeP
                       std::span<const Index> wall_candidates,
                       std::span<const Index> floor_candidates, bool update_history) {
   with_law_variant(update_history, p, [&](auto update, auto friction) {
-    flat_walls<decltype(update)::value, decltype(friction)::value>(s, scene, p, wall_candidates,
-                                                                   floor_candidates);
+    flat_walls<decltype(update)::value, decltype(friction)::value>(
+        s, scene, p, wall_candidates, floor_candidates,
+        [](long n, auto&& body) { team_for_static(n, body); });
+  });
+}
+
+void flat_wall_forces_serial(ParticleStore& s, const SceneGeometry& scene, const HookeParams& p,
+                             std::span<const Index> wall_candidates,
+                             std::span<const Index> floor_candidates, bool update_history) {
+  with_law_variant(update_history, p, [&](auto update, auto friction) {
+    flat_walls<decltype(update)::value, decltype(friction)::value>(
+        s, scene, p, wall_candidates, floor_candidates, [](long n, auto&& body) {
+          for (long q = 0; q < n; ++q) body(q);
+        });
   });
 }
 

@@ -34,10 +34,27 @@ DriftReport kick_drift(ParticleStore& s, double dt, double g, const WatchLines& 
 
 /// The same as a team function: every thread of the region calls it for its share
 /// [share.first, share.second) of the particles (the shares cover all, without overlap) and
-/// gets the combined report (after a barrier). Two calls need a barrier between them (the
-/// per-thread partial reports are reused).
+/// gets the combined report (reduce_report_team).
 DriftReport kick_drift_team(ParticleStore& s, double dt, double g, const WatchLines& lines,
                             bool pending_kick, std::pair<long, long> share);
+
+/// kick_drift of the particles [lo, hi) only, by the calling thread, without a report (the
+/// fused step predicted it).
+void kick_drift_particles(ParticleStore& s, double dt, double g, const WatchLines& lines,
+                          bool pending_kick, long lo, long hi);
+
+/// The report the next kick_drift (with the pending kick, or after finish: the same bits)
+/// of the particles [lo, hi) will give, computed now from the complete forces without
+/// writing anything. It decides before a step whether the step needs a rebuild.
+DriftReport predict_kick_drift(const ParticleStore& s, double dt, double g,
+                               const WatchLines& lines, long lo, long hi);
+
+/// Both ranges' report (max and integer sums: order-independent).
+DriftReport merge_reports(const DriftReport& a, const DriftReport& b);
+
+/// Team function: every thread passes its part and gets the team's merged report (after a
+/// barrier).
+DriftReport reduce_report_team(const DriftReport& mine);
 
 /// The second half-kick v += dt/2 f/m, w += dt/2 t/I on its own (to make the end-of-step
 /// state visible). Team function.
@@ -48,6 +65,11 @@ void second_kick(ParticleStore& s, double dt);
 void flat_wall_forces(ParticleStore& s, const SceneGeometry& scene, const HookeParams& p,
                       std::span<const Index> wall_candidates,
                       std::span<const Index> floor_candidates, bool update_history);
+
+/// The same for some candidates, on the calling thread alone (inside or outside a team).
+void flat_wall_forces_serial(ParticleStore& s, const SceneGeometry& scene, const HookeParams& p,
+                             std::span<const Index> wall_candidates,
+                             std::span<const Index> floor_candidates, bool update_history);
 
 
 }  // namespace silodem

@@ -268,6 +268,13 @@ void all_colours(ParticleStore& s, NeighborList& list, const HookeParams& p) {
 
 }  // namespace
 
+void block_pair_forces(ParticleStore& s, NeighborList& list, const HookeParams& p, int block,
+                       bool update_history) {
+  with_law_variant(update_history, p, [&](auto update, auto friction) {
+    block_pairs<decltype(update)::value, decltype(friction)::value>(s, list, p, block);
+  });
+}
+
 void accumulate_pair_forces(ParticleStore& s, NeighborList& list, const HookeParams& p,
                             bool update_history) {
   with_law_variant(update_history, p, [&](auto update, auto friction) {

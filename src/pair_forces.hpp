@@ -12,4 +12,8 @@ namespace silodem {
 void accumulate_pair_forces(ParticleStore& s, NeighborList& list, const HookeParams& p,
                             bool update_history);
 
+/// The pairs of one block alone, on the calling thread (the fused step's unit of work).
+void block_pair_forces(ParticleStore& s, NeighborList& list, const HookeParams& p, int block,
+                       bool update_history);
+
 }  // namespace silodem

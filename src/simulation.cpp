@@ -33,11 +33,13 @@ Simulation::Simulation(const SimParams& params, ParticleStore store)
   const double cutoff = 2.0 * std::max(max_radius(store_), 0.5) + params_.neighbor.skin;
   grid_ = CellGrid::make(d.x_lo, d.x_hi, d.y_lo, d.y_hi, cutoff, params_.neighbor.block_w,
                          params_.neighbor.block_h);
+  marks_.resize(grid_.num_blocks());
 }
 
 void Simulation::rebuild() { rebuild_from({}); }
 
 void Simulation::rebuild_from(std::span<const Index> prior_index) {
+  next_drift_known_ = false;
   cells_.build(grid_, store_.x, store_.y, parallel_step());
   if (cells_.has_nonfinite) {
     for (std::size_t i = 0; i < store_.size(); ++i)
@@ -129,6 +131,7 @@ void Simulation::setup() {
 void Simulation::restore(Step step, const std::vector<std::array<ParticleId, 2>>& pairs,
                          const std::vector<std::array<double, 2>>& history) {
   kick_pending_ = false;
+  next_drift_known_ = false;
   step_ = step;
   // The list is a function of the build positions and the storage order: rebuild it there.
   const std::vector<double> x_now = store_.x, y_now = store_.y;
@@ -164,33 +167,101 @@ void Simulation::restore(Step step, const std::vector<std::array<ParticleId, 2>>
   list_.refresh_touch();
 }
 
-void Simulation::step() {
+bool Simulation::can_fuse(bool every_step) const {
+  return params_.neighbor.fused_step && !every_step && list_.rows_in_storage_order &&
+         list_.num_rows() == store_.size() &&
+         marks_.size() == static_cast<int>(list_.block_row_begin.size()) - 1;
+}
+
+DriftReport Simulation::predict_next_drift_team() {
+  // Forces complete on every thread's particles first.
+  team_barrier();
+  const int t = omp_get_thread_num(), nt = omp_get_num_threads();
+  const auto [lo, hi] = thread_particle_share(list_, store_.size(), t, nt);
+  const DriftReport next = reduce_report_team(
+      predict_kick_drift(store_, params_.contact.dt, gravity(), watch_lines(), lo, hi));
+  if (t == 0) next_drift_ = next;
+  return next;
+}
+
+DriftReport Simulation::fused_sweep_team(bool pending, const WatchLines& lines) {
   const HookeParams& p = params_.contact;
+  const double g = gravity();
+  const int nblocks = static_cast<int>(list_.block_row_begin.size()) - 1;
+  const BlockRun run = thread_block_run(list_, omp_get_thread_num(), omp_get_num_threads());
+  DriftReport next;
+  // Blocks [b0, b1) hold the particles [block_row_begin[b0], block_row_begin[b1]).
+  const auto particles = [&](int b0, int b1) {
+    return std::pair<long, long>(list_.block_row_begin[b0], list_.block_row_begin[b1]);
+  };
+  sweep_run(
+      nblocks, run, marks_, sweep_epoch_,
+      [&](int b0, int b1) {
+        const auto [lo, hi] = particles(b0, b1);
+        kick_drift_particles(store_, p.dt, g, lines, pending, lo, hi);
+      },
+      [&](int b) { block_pair_forces(store_, list_, p, b, true); },
+      [&](int b0, int b1) {
+        const auto [lo, hi] = particles(b0, b1);
+        // The blocks' wall and floor candidates (the lists are in storage order).
+        const auto within = [&](const std::vector<Index>& c) {
+          const auto first = std::lower_bound(c.begin(), c.end(), lo);
+          return std::span<const Index>(first, std::lower_bound(first, c.end(), hi));
+        };
+        flat_wall_forces_serial(store_, params_.scene, p, within(wall_candidates_),
+                                within(floor_candidates_), true);
+        next = merge_reports(next, predict_kick_drift(store_, p.dt, g, lines, lo, hi));
+      });
+  return reduce_report_team(next);
+}
+
+void Simulation::step() {
   const double half_skin = 0.5 * params_.neighbor.skin;
   const bool every_step = params_.neighbor.resort == ResortPolicy::kEveryStep;
   const bool pending = kick_pending_;
   const WatchLines lines = watch_lines();
-  DriftReport drift;
   const auto must_rebuild = [&](const DriftReport& r) {
     return every_step || r.nonfinite > 0 || r.max_disp_sq > half_skin * half_skin;
   };
-  // One parallel region per step: kick-drift, then pair and wall forces. A step that must
-  // rebuild the list leaves the region after the kick-drift, so that the rebuild runs on
-  // the whole team (a nested region would run it on one thread), and opens a second one.
-  run_team(parallel_step(), [&] {
-    const int t = omp_get_thread_num(), nt = omp_get_num_threads();
-    // The particles of this thread's pair blocks: they stay in its cache between phases.
-    const DriftReport mine = kick_drift_team(store_, p.dt, gravity(), lines,
-                                             pending, thread_particle_share(list_, store_.size(), t, nt));
-    if (t == 0) drift = mine;
-    // Every thread has the same report, so all leave together or none does.
-    if (must_rebuild(mine)) return;
-    forces_team(true);
-  });
-  if (must_rebuild(drift)) {
-    rebuild();
-    evaluate_forces(true);
+  const bool fuse = can_fuse(every_step);
+  DriftReport drift;
+  if (fuse && next_drift_known_ && !must_rebuild(next_drift_)) {
+    // The report this step's kick-drift will give is known (the same bits): no rebuild, so
+    // the whole step is one sweep over the blocks.
+    drift = next_drift_;
+    ++sweep_epoch_;
+    ++fused_steps_;
+    run_team(parallel_step(), [&] {
+      const DriftReport next = fused_sweep_team(pending, lines);
+      if (omp_get_thread_num() == 0) next_drift_ = next;
+    });
+  } else {
+    // Phase by phase, in one parallel region. A step that must rebuild the list leaves the
+    // region after the kick-drift, so that the rebuild runs on the whole team (a nested
+    // region would run it on one thread), and opens a second one.
+    const auto forces_then_predict = [&] {
+      forces_team(true);
+      if (fuse) predict_next_drift_team();
+    };
+    run_team(parallel_step(), [&] {
+      const int t = omp_get_thread_num(), nt = omp_get_num_threads();
+      // The particles of this thread's pair blocks: they stay in its cache between phases.
+      const DriftReport mine =
+          kick_drift_team(store_, params_.contact.dt, gravity(), lines, pending,
+                          thread_particle_share(list_, store_.size(), t, nt));
+      if (t == 0) drift = mine;
+      // Every thread has the same report, so all leave together or none does.
+      if (must_rebuild(mine)) return;
+      forces_then_predict();
+    });
+    if (must_rebuild(drift)) {
+      rebuild();
+      run_team(parallel_step(), forces_then_predict);
+    }
   }
+  // The fused sweep and, when this step could have been fused, the phase-by-phase one
+  // predicted the next step's report.
+  next_drift_known_ = fuse;
   kick_pending_ = true;
   ++step_;
   detect_exits_and_recirculate(drift);
@@ -220,6 +291,8 @@ void Simulation::detect_exits_and_recirculate(const DriftReport& drift) {
     std::sort(exits_.begin(), exits_.end(),
               [](const ExitEvent& a, const ExitEvent& b) { return a.id < b.id; });
   }
+  // Exit marks and moved grains change what the next kick-drift will report.
+  if (drift.new_exits > 0 || drift.below_removal > 0) next_drift_known_ = false;
   if (drift.below_removal == 0) return;
   recirculator_.apply(store_, list_, sc, params_.recirculation);
   if (!params_.recirculation.enabled) drop_lost_grains();

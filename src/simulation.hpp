@@ -4,6 +4,7 @@
 #include <span>
 #include <vector>
 
+#include "block_sweep.hpp"
 #include "cell_grid.hpp"
 #include "cell_sort.hpp"
 #include "hooke_history.hpp"
@@ -27,6 +28,9 @@ struct NeighborParams {
   // Below this many particles a step runs on one thread: the per-step synchronisation would
   // cost more than it saves. The bits are the same either way (the determinism contract).
   std::int64_t parallel_min_particles = 2048;
+  // Whether a step that needs no rebuild runs as one sweep over the blocks (kick-drift, pairs,
+  // walls block by block; block_sweep.hpp). The same bits as phase by phase (tested).
+  bool fused_step = true;
 };
 
 /// Rectangle covered by the cell grid (particles outside are clamped to its edge cells).
@@ -67,8 +71,11 @@ class Simulation {
   /// The state at the end of the last step (applies a deferred second half-kick first).
   /// Call it again after every step(): a reference kept across step() sees velocities
   /// without that step's second half-kick.
+  /// (Writing through it is allowed between steps: the next step then checks afresh whether
+  /// it needs a rebuild.)
   ParticleStore& store() {
     finish_kick();
+    next_drift_known_ = false;
     return store_;
   }
   const ParticleStore& store() const {
@@ -83,6 +90,8 @@ class Simulation {
   /// Exits of the last step, in id order.
   const std::vector<ExitEvent>& exits() const { return exits_; }
   std::int64_t rebuilds() const { return rebuilds_; }
+  /// Steps that ran as one sweep over the blocks (NeighborParams::fused_step).
+  std::int64_t fused_steps() const { return fused_steps_; }
   /// Ids of grains taken out because they fell out of the grid (recirculation off only).
   const std::vector<ParticleId>& lost() const { return lost_; }
   const std::vector<Index>& wall_candidates() const { return wall_candidates_; }
@@ -109,6 +118,15 @@ class Simulation {
   void forces_team(bool update_history);
   /// forces_team in a region of its own.
   void evaluate_forces(bool update_history);
+  /// Team function after complete forces: every thread gets the report of the next step's
+  /// kick-drift (predict_kick_drift over the team), which is also kept in next_drift_.
+  DriftReport predict_next_drift_team();
+  /// Whether this step can run as one sweep: the next drift is known and needs no rebuild,
+  /// and blocks are contiguous in storage.
+  bool can_fuse(bool every_step) const;
+  /// The fused step's team function (block_sweep.hpp); returns the next step's report.
+  DriftReport fused_sweep_team(bool pending, const WatchLines& lines);
+
   /// Applies the deferred second half-kick, if any (logically const: completes the step).
   void finish_kick() const;
   double gravity() const;
@@ -130,6 +148,13 @@ class Simulation {
   std::vector<ParticleId> lost_;
   // Grains that can touch a side wall or the analytic floor before the next build.
   std::vector<Index> wall_candidates_, floor_candidates_;
+  // The next step's kick-drift report, computed from the complete forces at the end of a
+  // step; unknown after anything that changes the state between steps.
+  mutable bool next_drift_known_ = false;
+  DriftReport next_drift_;
+  SweepMarks marks_;
+  long sweep_epoch_ = 0;
+  std::int64_t fused_steps_ = 0;
 };
 
 }  // namespace silodem

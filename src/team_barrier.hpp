@@ -26,17 +26,27 @@ class TeamBarrier {
       generation_.store(gen + 1, std::memory_order_release);
       return;
     }
+    spin_until(team_size, [&] { return generation_.load(std::memory_order_acquire) != gen; });
+  }
+
+  /// Waits until done() holds: spins, then yields (at once when the team of team_size
+  /// threads has more threads than processors, so an oversubscribed team still advances).
+  template <class Done>
+  static void spin_until(int team_size, Done&& done) {
     // omp_get_num_procs asks the kernel for the affinity mask on every call: asked once.
     static const int procs = omp_get_num_procs();
     const bool oversubscribed = team_size > procs;
     int spins = 0;
-    while (generation_.load(std::memory_order_acquire) == gen) {
+    while (!done()) {
       if (!oversubscribed && ++spins < kSpinsBeforeYield)
         pause();
       else
         std::this_thread::yield();
     }
   }
+
+  /// Barriers completed so far (wraps): between two barriers every thread reads the same.
+  unsigned generation() const { return generation_.load(std::memory_order_acquire); }
 
   static TeamBarrier& shared() {
     static TeamBarrier barrier;

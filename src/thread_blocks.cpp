@@ -20,13 +20,14 @@ BlockRun thread_block_run(const NeighborList& list, int t, int nt) {
   long total = 0;
   for (int b = 0; b < nblocks; ++b) total += block_work(list, b);
   total = std::max(total, 1L);
-  // Block b goes to the thread whose share of the work holds the block's middle;
-  // owners never decrease with b, so each thread's blocks are contiguous.
+  // Blocks go in pairs (2k, 2k + 1) to the thread whose share of the work holds the pair's
+  // middle: owners never decrease, so each thread's blocks are contiguous, and every run but
+  // the first starts at an even block, where the fused step's sweep needs no wait.
   BlockRun run{nblocks, nblocks};
   long before = 0;
   bool started = false;
-  for (int b = 0; b < nblocks; ++b) {
-    const long e = block_work(list, b);
+  for (int b = 0; b < nblocks; b += 2) {
+    const long e = block_work(list, b) + (b + 1 < nblocks ? block_work(list, b + 1) : 0);
     const long owner = std::min<long>(nt - 1, (2 * before + e) * nt / (2 * total));
     if (owner >= t && !started) {
       run.first = b;

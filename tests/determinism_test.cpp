@@ -56,13 +56,16 @@ struct RunResult {
   std::string dumps;
   long exits = 0;
   std::int64_t rebuilds = 0;
+  std::int64_t fused_steps = 0;
 };
 
-RunResult run_with_threads(int threads, int steps) {
+RunResult run_with_threads(int threads, int steps, bool fused = true) {
   omp_set_num_threads(threads);
   const Config c = flowing_config();
   const InitialState& st = flowing_start();
-  Simulation sim(sim_params(c, st.domain), st.store);
+  SimParams params = sim_params(c, st.domain);
+  params.neighbor.fused_step = fused;
+  Simulation sim(params, st.store);
   sim.setup();
   RunResult r;
   std::ostringstream dumps;
@@ -75,6 +78,7 @@ RunResult run_with_threads(int threads, int steps) {
   r.hash = state_hash(sim.store(), sim.list(), sim.step_count());
   r.dumps = dumps.str();
   r.rebuilds = sim.rebuilds();
+  r.fused_steps = sim.fused_steps();
   return r;
 }
 
@@ -93,6 +97,23 @@ TEST(Determinism, SameBitsAtAnyThreadCount) {
   EXPECT_EQ(hash_hex(one.hash), hash_hex(many.hash)) << "threads=" << n;
   EXPECT_TRUE(one.dumps == many.dumps) << "dumps differ at threads=" << n;
   EXPECT_EQ(one.exits, many.exits);
+}
+
+// The fused step (one sweep over the blocks) sums every force in the colour order's
+// sequence and predicts the rebuild decision exactly, so it must give the bits of the
+// phase-by-phase step, across rebuilds, exits and recirculation.
+TEST(Determinism, FusedStepSameBitsAsPhaseByPhase) {
+  const int n = threads_under_test();
+  const RunResult fused = run_with_threads(n, 6000, true);
+  const RunResult phased = run_with_threads(n, 6000, false);
+  EXPECT_EQ(phased.fused_steps, 0);
+  // Most steps need no rebuild and see no exit: most must have been fused.
+  EXPECT_GT(fused.fused_steps, 6000 / 2) << "the fused path was hardly taken";
+  EXPECT_GT(fused.rebuilds, 3);
+  EXPECT_EQ(hash_hex(fused.hash), hash_hex(phased.hash)) << "threads=" << n;
+  EXPECT_TRUE(fused.dumps == phased.dumps) << "dumps differ at threads=" << n;
+  EXPECT_EQ(fused.exits, phased.exits);
+  EXPECT_EQ(fused.rebuilds, phased.rebuilds);
 }
 
 TEST(Determinism, SameRunTwiceSameHash) {

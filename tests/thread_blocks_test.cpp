@@ -23,19 +23,20 @@ TEST(ThreadBlocks, RunsCoverEveryBlockOnceInOrderAndBalanceTheWork) {
   const int nblocks = static_cast<int>(list.block_row_begin.size()) - 1;
   ASSERT_GT(nblocks, 8);
   long total = 0, largest = 0;
-  for (int b = 0; b < nblocks; ++b) {
-    total += block_work_of(list, b);
-    largest = std::max(largest, block_work_of(list, b));
-  }
+  for (int b = 0; b < nblocks; ++b) total += block_work_of(list, b);
+  // Runs are made of pairs of blocks (2k, 2k + 1).
+  for (int b = 0; b < nblocks; b += 2) largest = std::max(largest, run_work(list, {b, std::min(b + 2, nblocks)}));
   for (int nt = 1; nt <= 8; ++nt) {
     int next = 0;
     for (int t = 0; t < nt; ++t) {
       const BlockRun run = thread_block_run(list, t, nt);
       EXPECT_EQ(run.first, next) << "thread " << t << " of " << nt;
+      // The fused step's sweep needs no wait at an even start.
+      EXPECT_TRUE(run.first == run.last || run.first % 2 == 0) << "thread " << t << " of " << nt;
       EXPECT_LE(run.first, run.last);
       next = run.last;
-      // A block goes to the thread whose share holds its middle: a run differs from its
-      // share by at most half a block at each end, so by at most the largest block.
+      // A pair of blocks goes to the thread whose share holds its middle: a run differs from
+      // its share by at most half a pair at each end, so by at most the largest pair.
       const double share = static_cast<double>(total) / nt;
       EXPECT_LE(std::abs(static_cast<double>(run_work(list, run)) - share),
                 static_cast<double>(largest))

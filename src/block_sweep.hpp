@@ -1,0 +1,102 @@
+#pragma once
+#include <omp.h>
+
+#include <atomic>
+#include <memory>
+
+#include "team_barrier.hpp"
+#include "thread_blocks.hpp"
+
+namespace silodem {
+
+/// Per-block completion marks of the fused step, one cache line each: a block is drifted or
+/// paired in sweep `epoch` once its mark holds that epoch (release/acquire: the data written
+/// before the mark are visible to a thread that saw it).
+class SweepMarks {
+ public:
+  SweepMarks() = default;
+  // Marks are scratch of one sweep: a copy gets fresh ones (no epoch matches them).
+  SweepMarks(const SweepMarks& o) { resize(o.size_); }
+  SweepMarks& operator=(const SweepMarks& o) {
+    if (this != &o) resize(o.size_);
+    return *this;
+  }
+  SweepMarks(SweepMarks&&) = default;
+  SweepMarks& operator=(SweepMarks&&) = default;
+
+  void resize(int nblocks) {
+    drifted_ = std::make_unique<Mark[]>(static_cast<std::size_t>(nblocks));
+    paired_ = std::make_unique<Mark[]>(static_cast<std::size_t>(nblocks));
+    size_ = nblocks;
+  }
+  int size() const { return size_; }
+  std::atomic<long>& drifted(int b) { return drifted_[b].epoch; }
+  std::atomic<long>& paired(int b) { return paired_[b].epoch; }
+
+ private:
+  struct alignas(64) Mark {
+    std::atomic<long> epoch{-1};
+  };
+  std::unique_ptr<Mark[]> drifted_, paired_;
+  int size_ = 0;
+};
+
+/// One thread's part of the fused step over its run of blocks [run.first, run.last):
+/// drift(b0, b1) kick-drifts the particles of blocks [b0, b1), pairs(b) adds block b's pair
+/// forces, finish(b0, b1) does what needs the forces of blocks [b0, b1) complete (walls, the
+/// next step's report). Neighbouring blocks are drifted and finished in one call: their
+/// particles are contiguous, and a longer range wastes less of the last SIMD vector.
+///
+/// The order is the colour order's dependency graph, not the colour order itself: a block
+/// writes its own and the next block column, so pairs(b) of an odd b runs after pairs(b - 1)
+/// and pairs(b + 1), as when the even colour runs first. Every particle's forces are then summed
+/// in the same order as colour by colour (the same bits), whatever the thread count, while
+/// each block's particles are drifted, paired and finished together: the sweep goes
+/// 0, 2, 1, 4, 3, ... Across the ends of a run it waits on the neighbouring runs' marks
+/// instead of a barrier per colour. The runs cover every block once; the caller waits for the
+/// whole team after the sweep.
+template <class Drift, class Pairs, class Finish>
+void sweep_run(int nblocks, BlockRun run, SweepMarks& marks, long epoch, Drift&& drift,
+               Pairs&& pairs, Finish&& finish) {
+  const int f = run.first, l = run.last;
+  if (f >= l) return;
+  const int team = omp_get_num_threads();
+  const auto mine = [&](int b) { return b >= f && b < l; };
+  const auto wait = [&](std::atomic<long>& mark) {
+    TeamBarrier::spin_until(team, [&] { return mark.load(std::memory_order_acquire) == epoch; });
+  };
+  const auto drift_blocks = [&](int b0, int b1) {
+    drift(b0, b1);
+    for (int b = b0; b < b1; ++b) marks.drifted(b).store(epoch, std::memory_order_release);
+  };
+  const auto pair_block = [&](int b) {
+    pairs(b);
+    marks.paired(b).store(epoch, std::memory_order_release);
+  };
+  // A block is finished after the later of pairs(b - 1) and pairs(b), the two that write it:
+  // for an even b > 0 that is pairs(b - 1) (its owner finishes both), else pairs(b).
+  if (f % 2 == 1) drift_blocks(f, f + 1);  // a neighbouring run's even block waits for it
+  for (int e = f + f % 2; e < l; e += 2) {
+    const bool next_mine = e + 1 < l;
+    drift_blocks(e, next_mine ? e + 2 : e + 1);
+    if (!next_mine && e + 1 < nblocks) wait(marks.drifted(e + 1));
+    pair_block(e);  // reads and writes blocks e and e + 1
+    if (e == 0) finish(0, 1);
+    const int o = e - 1;
+    if (o >= f) {
+      if (!mine(o - 1)) wait(marks.paired(o - 1));
+      pair_block(o);
+      finish(o, e + 1);
+    }
+  }
+  // The run's last block, if odd, needs the next run's first (even) block paired.
+  const int last = l - 1;
+  if (last % 2 == 1) {
+    if (!mine(last - 1)) wait(marks.paired(last - 1));
+    if (last + 1 < nblocks) wait(marks.paired(last + 1));
+    pair_block(last);
+    finish(last, last + 1 < nblocks ? last + 2 : last + 1);
+  }
+}
+
+}  // namespace silodem
