@@ -168,7 +168,10 @@ void Simulation::restore(Step step, const std::vector<std::array<ParticleId, 2>>
 }
 
 bool Simulation::can_fuse(bool every_step) const {
-  return params_.neighbor.fused_step && !every_step && list_.rows_in_storage_order &&
+  // The sweep's order knows only the full-height columns' dependencies (block b writes b
+  // and b + 1); shorter blocks (6 colours) run phase by phase.
+  return params_.neighbor.fused_step && !every_step && grid_.nby == 1 &&
+         list_.rows_in_storage_order &&
          list_.num_rows() == store_.size() &&
          marks_.size() == static_cast<int>(list_.block_row_begin.size()) - 1;
 }

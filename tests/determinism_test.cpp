@@ -59,12 +59,13 @@ struct RunResult {
   std::int64_t fused_steps = 0;
 };
 
-RunResult run_with_threads(int threads, int steps, bool fused = true) {
+RunResult run_with_threads(int threads, int steps, bool fused = true, int block_h = 0) {
   omp_set_num_threads(threads);
   const Config c = flowing_config();
   const InitialState& st = flowing_start();
   SimParams params = sim_params(c, st.domain);
   params.neighbor.fused_step = fused;
+  params.neighbor.block_h = block_h;
   Simulation sim(params, st.store);
   sim.setup();
   RunResult r;
@@ -114,6 +115,16 @@ TEST(Determinism, FusedStepSameBitsAsPhaseByPhase) {
   EXPECT_TRUE(fused.dumps == phased.dumps) << "dumps differ at threads=" << n;
   EXPECT_EQ(fused.exits, phased.exits);
   EXPECT_EQ(fused.rebuilds, phased.rebuilds);
+}
+
+// Blocks shorter than the silo (6 colours) have neighbours above and below, which the
+// sweep's order does not know: such runs must still give the phase-by-phase bits.
+TEST(Determinism, ShortBlocksSameBitsWithAndWithoutFusion) {
+  const int n = threads_under_test();
+  const RunResult fused = run_with_threads(n, 2000, true, 4);
+  const RunResult phased = run_with_threads(n, 2000, false, 4);
+  EXPECT_EQ(hash_hex(fused.hash), hash_hex(phased.hash)) << "threads=" << n;
+  EXPECT_TRUE(fused.dumps == phased.dumps) << "dumps differ at threads=" << n;
 }
 
 TEST(Determinism, SameRunTwiceSameHash) {
