@@ -69,11 +69,12 @@ int main(int argc, char** argv) {
       "silodem floor=%s mu=%g threads=%d particles=%.0f steps=%ld loop_time=%.4f s "
       "ns_per_particle_step=%.3f "
       "steps_per_s=%.1f cpu_ns_per_particle_step=%.3f bytes_per_particle=%.1f "
-      "max_rss_bytes_per_particle=%.1f rebuilds=%lld pairs=%zu hash=%s\n",
+      "max_rss_bytes_per_particle=%.1f rebuilds=%lld fused_steps=%lld pairs=%zu hash=%s\n",
       floor.c_str(), mu, omp_get_max_threads(), n, steps, sec,
       sec * 1e9 / (n * static_cast<double>(steps)), static_cast<double>(steps) / sec,
       cpu * 1e9 / (n * static_cast<double>(steps)), bytes_per_particle(sim),
       static_cast<double>(u.ru_maxrss) * 1024.0 / n, static_cast<long long>(sim.rebuilds()),
+      static_cast<long long>(sim.fused_steps()),
       sim.list().num_pairs(),
       hash_hex(state_hash(sim.store(), sim.list(), sim.step_count())).c_str());
   return 0;
