@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <limits>
+#include <type_traits>
 
 #include "team_loop.hpp"
 #include "wall_forces.hpp"
@@ -24,18 +25,20 @@ enum class Watch {
 /// Kick-drift of particles [lo, hi); returns that range's report. With Apply = false it
 /// only computes the report the same kick-drift would give, storing nothing (the same
 /// arithmetic, so the same bits).
-template <bool PendingKick, bool Apply, Watch What = Watch::kAll>
-DriftReport kick_drift_range(ParticleStore& s, double dt, double g, const WatchLines& lines,
-                             long lo, long hi) {
+/// Store is const exactly when Apply is false.
+template <bool PendingKick, bool Apply, Watch What = Watch::kAll, class Store>
+DriftReport kick_drift_range(Store& s, double dt, double g, const WatchLines& lines, long lo,
+                             long hi) {
+  static_assert(Apply == !std::is_const_v<Store>);
   const double dth = 0.5 * dt;
-  double* __restrict x = s.x.data();
-  double* __restrict y = s.y.data();
-  double* __restrict vx = s.vx.data();
-  double* __restrict vy = s.vy.data();
-  double* __restrict w = s.omega.data();
-  double* __restrict fx = s.fx.data();
-  double* __restrict fy = s.fy.data();
-  double* __restrict tq = s.torque.data();
+  auto* __restrict x = s.x.data();
+  auto* __restrict y = s.y.data();
+  auto* __restrict vx = s.vx.data();
+  auto* __restrict vy = s.vy.data();
+  auto* __restrict w = s.omega.data();
+  auto* __restrict fx = s.fx.data();
+  auto* __restrict fy = s.fy.data();
+  auto* __restrict tq = s.torque.data();
   const double* __restrict m = s.mass.data();
   const double* __restrict im = s.inv_mass.data();
   const double* __restrict ii = s.inv_inertia.data();
@@ -108,13 +111,10 @@ void kick_drift_particles(ParticleStore& s, double dt, double g, const WatchLine
 
 DriftReport predict_kick_drift(const ParticleStore& s, double dt, double g,
                                const WatchLines& lines, long lo, long hi) {
-  // Nothing is written with Apply = false.
-  ParticleStore& read_only = const_cast<ParticleStore&>(s);
-  DriftReport r = kick_drift_range<true, false, Watch::kPositions>(read_only, dt, g, lines, lo, hi);
+  DriftReport r = kick_drift_range<true, false, Watch::kPositions>(s, dt, g, lines, lo, hi);
   // Grains below the exit line are few and in the blocks over the orifices: only there are
   // the exit marks read.
-  if (r.new_exits > 0)
-    r.new_exits = kick_drift_range<true, false>(read_only, dt, g, lines, lo, hi).new_exits;
+  if (r.new_exits > 0) r.new_exits = kick_drift_range<true, false>(s, dt, g, lines, lo, hi).new_exits;
   return r;
 }
 

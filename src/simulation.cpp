@@ -176,7 +176,7 @@ bool Simulation::can_fuse(bool every_step) const {
          marks_.size() == static_cast<int>(list_.block_row_begin.size()) - 1;
 }
 
-DriftReport Simulation::predict_next_drift_team() {
+void Simulation::predict_next_drift_team() {
   // Forces complete on every thread's particles first.
   team_barrier();
   const int t = omp_get_thread_num(), nt = omp_get_num_threads();
@@ -184,10 +184,9 @@ DriftReport Simulation::predict_next_drift_team() {
   const DriftReport next = reduce_report_team(
       predict_kick_drift(store_, params_.contact.dt, gravity(), watch_lines(), lo, hi));
   if (t == 0) next_drift_ = next;
-  return next;
 }
 
-DriftReport Simulation::fused_sweep_team(bool pending, const WatchLines& lines) {
+void Simulation::fused_sweep_team(bool pending, const WatchLines& lines) {
   const HookeParams& p = params_.contact;
   const double g = gravity();
   const int nblocks = static_cast<int>(list_.block_row_begin.size()) - 1;
@@ -215,7 +214,8 @@ DriftReport Simulation::fused_sweep_team(bool pending, const WatchLines& lines) 
                                 within(floor_candidates_), true);
         next = merge_reports(next, predict_kick_drift(store_, p.dt, g, lines, lo, hi));
       });
-  return reduce_report_team(next);
+  next = reduce_report_team(next);
+  if (omp_get_thread_num() == 0) next_drift_ = next;
 }
 
 void Simulation::step() {
@@ -234,10 +234,7 @@ void Simulation::step() {
     drift = next_drift_;
     ++sweep_epoch_;
     ++fused_steps_;
-    run_team(parallel_step(), [&] {
-      const DriftReport next = fused_sweep_team(pending, lines);
-      if (omp_get_thread_num() == 0) next_drift_ = next;
-    });
+    run_team(parallel_step(), [&] { fused_sweep_team(pending, lines); });
   } else {
     // Phase by phase, in one parallel region. A step that must rebuild the list leaves the
     // region after the kick-drift, so that the rebuild runs on the whole team (a nested

@@ -118,14 +118,15 @@ class Simulation {
   void forces_team(bool update_history);
   /// forces_team in a region of its own.
   void evaluate_forces(bool update_history);
-  /// Team function after complete forces: every thread gets the report of the next step's
-  /// kick-drift (predict_kick_drift over the team), which is also kept in next_drift_.
-  DriftReport predict_next_drift_team();
+  /// Team function after complete forces: the report of the next step's kick-drift
+  /// (predict_kick_drift over the team) into next_drift_.
+  void predict_next_drift_team();
   /// Whether this step can run as one sweep: the next drift is known and needs no rebuild,
   /// and blocks are contiguous in storage.
   bool can_fuse(bool every_step) const;
-  /// The fused step's team function (block_sweep.hpp); returns the next step's report.
-  DriftReport fused_sweep_team(bool pending, const WatchLines& lines);
+  /// The fused step's team function (block_sweep.hpp); the next step's report into
+  /// next_drift_.
+  void fused_sweep_team(bool pending, const WatchLines& lines);
 
   /// Applies the deferred second half-kick, if any (logically const: completes the step).
   void finish_kick() const;
