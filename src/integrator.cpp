@@ -15,11 +15,11 @@ namespace {
 
 /// What kick_drift_range reports.
 enum class Watch {
-  kAll,          // the whole DriftReport
-  kPositions,    // as kAll, but new_exits counts every mobile grain below the exit line,
-                 // exited or not (an upper bound; no byte array in the loop, which would
-                 // make g++ vectorise 64 particles at a time and leave long scalar tails)
-  kNothing,      // no report (the fused step knows it already)
+  kAll,        // the whole DriftReport
+  kPositions,  // as kAll, but new_exits counts every mobile grain below the exit line,
+               // exited or not (an upper bound; no byte array in the loop, which would
+               // make g++ vectorise 64 particles at a time and leave long scalar tails)
+  kNothing,    // no report (the fused step knows it already)
 };
 
 /// Kick-drift of particles [lo, hi); returns that range's report. With Apply = false it
@@ -109,12 +109,13 @@ void kick_drift_particles(ParticleStore& s, double dt, double g, const WatchLine
     kick_drift_range<false, true, Watch::kNothing>(s, dt, g, lines, lo, hi);
 }
 
-DriftReport predict_kick_drift(const ParticleStore& s, double dt, double g,
-                               const WatchLines& lines, long lo, long hi) {
+DriftReport predict_kick_drift(const ParticleStore& s, double dt, double g, const WatchLines& lines,
+                               long lo, long hi) {
   DriftReport r = kick_drift_range<true, false, Watch::kPositions>(s, dt, g, lines, lo, hi);
   // Grains below the exit line are few and in the blocks over the orifices: only there are
   // the exit marks read.
-  if (r.new_exits > 0) r.new_exits = kick_drift_range<true, false>(s, dt, g, lines, lo, hi).new_exits;
+  if (r.new_exits > 0)
+    r.new_exits = kick_drift_range<true, false>(s, dt, g, lines, lo, hi).new_exits;
   return r;
 }
 

@@ -46,8 +46,8 @@ void kick_drift_particles(ParticleStore& s, double dt, double g, const WatchLine
 /// The report the next kick_drift (with the pending kick, or after finish: the same bits)
 /// of the particles [lo, hi) will give, computed now from the complete forces without
 /// writing anything. It decides before a step whether the step needs a rebuild.
-DriftReport predict_kick_drift(const ParticleStore& s, double dt, double g,
-                               const WatchLines& lines, long lo, long hi);
+DriftReport predict_kick_drift(const ParticleStore& s, double dt, double g, const WatchLines& lines,
+                               long lo, long hi);
 
 /// Both ranges' report (max and integer sums: order-independent).
 DriftReport merge_reports(const DriftReport& a, const DriftReport& b);
@@ -70,6 +70,5 @@ void flat_wall_forces(ParticleStore& s, const SceneGeometry& scene, const HookeP
 void flat_wall_forces_serial(ParticleStore& s, const SceneGeometry& scene, const HookeParams& p,
                              std::span<const Index> wall_candidates,
                              std::span<const Index> floor_candidates, bool update_history);
-
 
 }  // namespace silodem

@@ -74,8 +74,8 @@ void check_sweep(int nblocks, const std::vector<BlockRun>& runs, unsigned seed) 
             for (int b = b0; b < b1; ++b) stamp(finish, b, [&] { busy(weight[b] / 2); });
           });
     }
-    const std::string at = "nblocks " + std::to_string(nblocks) + " threads " +
-                           std::to_string(nt) + " seed " + std::to_string(seed);
+    const std::string at = "nblocks " + std::to_string(nblocks) + " threads " + std::to_string(nt) +
+                           " seed " + std::to_string(seed);
     for (int b = 0; b < nblocks; ++b) {
       ASSERT_EQ(drift.calls[b], 1) << "block " << b << " drifted, " << at;
       ASSERT_EQ(pairs.calls[b], 1) << "block " << b << " paired, " << at;

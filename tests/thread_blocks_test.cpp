@@ -25,7 +25,8 @@ TEST(ThreadBlocks, RunsCoverEveryBlockOnceInOrderAndBalanceTheWork) {
   long total = 0, largest = 0;
   for (int b = 0; b < nblocks; ++b) total += block_work_of(list, b);
   // Runs are made of pairs of blocks (2k, 2k + 1).
-  for (int b = 0; b < nblocks; b += 2) largest = std::max(largest, run_work(list, {b, std::min(b + 2, nblocks)}));
+  for (int b = 0; b < nblocks; b += 2)
+    largest = std::max(largest, run_work(list, {b, std::min(b + 2, nblocks)}));
   for (int nt = 1; nt <= 8; ++nt) {
     int next = 0;
     for (int t = 0; t < nt; ++t) {
