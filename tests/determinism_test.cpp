@@ -17,8 +17,9 @@ namespace {
 
 /// A small two-orifice silo that flows and recirculates within a few thousand steps: soft
 /// grains (kn 5e4, t_c/dt = 28) allow dt = 2e-4 so that 6000 steps cover 1.2 tau of flow.
-Config flowing_config() {
+Config flowing_config(FloorModel floor = FloorModel::kParticles) {
   Config c;
+  c.floor.model = floor;
   c.name = "determinism";
   c.seed = 7;
   c.silo.width = 28.0;
@@ -37,18 +38,24 @@ Config flowing_config() {
   return c;
 }
 
-/// The state after 1.5 tau of flow from the settled fill, shared by every run of this process.
-const InitialState& flowing_start() {
-  static const InitialState start = [] {
-    const Config c = flowing_config();
+/// The state after 1.5 tau of flow from the settled fill, shared by every run of this process
+/// (one per floor model).
+const InitialState& flowing_start(FloorModel floor = FloorModel::kParticles) {
+  const auto make = [](FloorModel f) {
+    const Config c = flowing_config(f);
     InitialState st = make_initial_state(c);
     Simulation sim(sim_params(c, st.domain), std::move(st.store));
     sim.setup();
     for (int k = 0; k < 7500; ++k) sim.step();
     st.store = sim.store();
     return st;
-  }();
-  return start;
+  };
+  if (floor == FloorModel::kAnalytic) {
+    static const InitialState analytic = make(FloorModel::kAnalytic);
+    return analytic;
+  }
+  static const InitialState particles = make(FloorModel::kParticles);
+  return particles;
 }
 
 struct RunResult {
@@ -59,10 +66,11 @@ struct RunResult {
   std::int64_t fused_steps = 0;
 };
 
-RunResult run_with_threads(int threads, int steps, bool fused = true, int block_h = 0) {
+RunResult run_with_threads(int threads, int steps, bool fused = true, int block_h = 0,
+                           FloorModel floor = FloorModel::kParticles) {
   omp_set_num_threads(threads);
-  const Config c = flowing_config();
-  const InitialState& st = flowing_start();
+  const Config c = flowing_config(floor);
+  const InitialState& st = flowing_start(floor);
   SimParams params = sim_params(c, st.domain);
   params.neighbor.fused_step = fused;
   params.neighbor.block_h = block_h;
@@ -123,6 +131,17 @@ TEST(Determinism, ShortBlocksSameBitsWithAndWithoutFusion) {
   const int n = threads_under_test();
   const RunResult fused = run_with_threads(n, 2000, true, 4);
   const RunResult phased = run_with_threads(n, 2000, false, 4);
+  EXPECT_EQ(hash_hex(fused.hash), hash_hex(phased.hash)) << "threads=" << n;
+  EXPECT_TRUE(fused.dumps == phased.dumps) << "dumps differ at threads=" << n;
+}
+
+// The analytic floor's forces are added block by block in the fused step (its candidates of
+// each finished block), after all the pairs of those grains, as phase by phase.
+TEST(Determinism, FusedStepSameBitsWithAnalyticFloor) {
+  const int n = threads_under_test();
+  const RunResult fused = run_with_threads(n, 2000, true, 0, FloorModel::kAnalytic);
+  const RunResult phased = run_with_threads(n, 2000, false, 0, FloorModel::kAnalytic);
+  EXPECT_GT(fused.fused_steps, 2000 / 2) << "the fused path was hardly taken";
   EXPECT_EQ(hash_hex(fused.hash), hash_hex(phased.hash)) << "threads=" << n;
   EXPECT_TRUE(fused.dumps == phased.dumps) << "dumps differ at threads=" << n;
 }
