@@ -131,7 +131,6 @@ void Simulation::setup() {
 void Simulation::restore(Step step, const std::vector<std::array<ParticleId, 2>>& pairs,
                          const std::vector<std::array<double, 2>>& history) {
   kick_pending_ = false;
-  next_drift_known_ = false;
   step_ = step;
   // The list is a function of the build positions and the storage order: rebuild it there.
   const std::vector<double> x_now = store_.x, y_now = store_.y;
@@ -171,18 +170,16 @@ bool Simulation::can_fuse(bool every_step) const {
   // The sweep's order knows only the full-height columns' dependencies (block b writes b
   // and b + 1); shorter blocks (6 colours) run phase by phase.
   return params_.neighbor.fused_step && !every_step && grid_.nby == 1 &&
-         list_.rows_in_storage_order &&
-         list_.num_rows() == store_.size() &&
-         marks_.size() == static_cast<int>(list_.block_row_begin.size()) - 1;
+         list_.rows_in_storage_order && list_.num_rows() == store_.size();
 }
 
-void Simulation::predict_next_drift_team() {
+void Simulation::predict_next_drift_team(const WatchLines& lines) {
   // Forces complete on every thread's particles first.
   team_barrier();
   const int t = omp_get_thread_num(), nt = omp_get_num_threads();
   const auto [lo, hi] = thread_particle_share(list_, store_.size(), t, nt);
   const DriftReport next = reduce_report_team(
-      predict_kick_drift(store_, params_.contact.dt, gravity(), watch_lines(), lo, hi));
+      predict_kick_drift(store_, params_.contact.dt, gravity(), lines, lo, hi));
   if (t == 0) next_drift_ = next;
 }
 
@@ -241,7 +238,7 @@ void Simulation::step() {
     // region would run it on one thread), and opens a second one.
     const auto forces_then_predict = [&] {
       forces_team(true);
-      if (fuse) predict_next_drift_team();
+      if (fuse) predict_next_drift_team(lines);
     };
     run_team(parallel_step(), [&] {
       const int t = omp_get_thread_num(), nt = omp_get_num_threads();

@@ -120,9 +120,9 @@ class Simulation {
   void evaluate_forces(bool update_history);
   /// Team function after complete forces: the report of the next step's kick-drift
   /// (predict_kick_drift over the team) into next_drift_.
-  void predict_next_drift_team();
-  /// Whether this step can run as one sweep: the next drift is known and needs no rebuild,
-  /// and blocks are contiguous in storage.
+  void predict_next_drift_team(const WatchLines& lines);
+  /// Whether the step's structure allows one sweep (full-height blocks contiguous in storage);
+  /// the step also needs the next drift known and calling for no rebuild.
   bool can_fuse(bool every_step) const;
   /// The fused step's team function (block_sweep.hpp); the next step's report into
   /// next_drift_.
@@ -151,7 +151,7 @@ class Simulation {
   std::vector<Index> wall_candidates_, floor_candidates_;
   // The next step's kick-drift report, computed from the complete forces at the end of a
   // step; unknown after anything that changes the state between steps.
-  mutable bool next_drift_known_ = false;
+  bool next_drift_known_ = false;
   DriftReport next_drift_;
   SweepMarks marks_;
   long sweep_epoch_ = 0;
