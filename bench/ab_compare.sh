@@ -1,0 +1,60 @@
+#!/usr/bin/env bash
+# Compares two builds of silodem_reference_bench in alternating back-to-back runs (the
+# machine's speed drifts by a third within minutes, so only paired figures mean anything).
+#
+# usage: bench/ab_compare.sh A_BINARY B_BINARY [--threads T] [--pairs N] [--steps S] [-- BENCH_ARGS...]
+# Prints each pair's ns per particle-step (A/B), the median of the paired ratios A/B, each
+# binary's best run and the ratio of the bests. Which binary runs first alternates by pair.
+set -euo pipefail
+
+usage() {
+  sed -n '5,7p' "$0" | sed 's/^# \{0,1\}//' >&2
+  exit 2
+}
+
+[ $# -ge 2 ] || usage
+a=$1 b=$2
+shift 2
+threads=1 pairs=10 steps=2000
+extra=()
+while [ $# -gt 0 ]; do
+  case $1 in
+    --threads) threads=${2:?--threads needs a value}; shift 2 ;;
+    --pairs) pairs=${2:?--pairs needs a value}; shift 2 ;;
+    --steps) steps=${2:?--steps needs a value}; shift 2 ;;
+    --) shift; extra=("$@"); break ;;
+    *) echo "ab_compare.sh: unknown option '$1' (allowed: --threads, --pairs, --steps, --)" >&2; exit 2 ;;
+  esac
+done
+for bin in "$a" "$b"; do
+  [ -x "$bin" ] || { echo "ab_compare.sh: '$bin' is not an executable benchmark" >&2; exit 2; }
+done
+for v in "$threads" "$pairs" "$steps"; do
+  [[ $v =~ ^[1-9][0-9]*$ ]] || { echo "ab_compare.sh: '$v' is not a positive integer" >&2; exit 2; }
+done
+
+# ns per particle-step of one run of binary $1.
+measure() {
+  local out
+  out=$(OMP_NUM_THREADS=$threads "$1" --steps "$steps" "${extra[@]}")
+  local v
+  v=$(printf '%s\n' "$out" | tr ' ' '\n' | sed -n 's/^ns_per_particle_step=//p')
+  [ -n "$v" ] || { echo "ab_compare.sh: '$1' printed no ns_per_particle_step" >&2; exit 1; }
+  echo "$v"
+}
+
+echo "A: $a"
+echo "B: $b"
+echo "threads $threads, $steps steps, $pairs pairs, $(date -u +%Y-%m-%dT%H:%MZ)"
+for p in $(seq "$pairs"); do
+  if [ $((p % 2)) = 1 ]; then ta=$(measure "$a"); tb=$(measure "$b"); else tb=$(measure "$b"); ta=$(measure "$a"); fi
+  echo "$ta $tb"
+done | awk '
+  { r[NR] = $1 / $2; if (NR == 1 || $1 < ma) ma = $1; if (NR == 1 || $2 < mb) mb = $2;
+    printf "pair %d: A %.2f  B %.2f ns per particle-step\n", NR, $1, $2 }
+  END {
+    n = NR
+    for (i = 1; i <= n; i++) for (j = i + 1; j <= n; j++) if (r[j] < r[i]) { t = r[i]; r[i] = r[j]; r[j] = t }
+    med = (n % 2) ? r[(n + 1) / 2] : 0.5 * (r[n / 2] + r[n / 2 + 1])
+    printf "median of the paired ratios A/B: %.3f\nbest: A %.2f  B %.2f  (A/B %.3f)\n", med, ma, mb, ma / mb
+  }'
