@@ -26,13 +26,10 @@ enum class Watch {
 /// only computes the report the same kick-drift would give, storing nothing (the same
 /// arithmetic, so the same bits).
 /// Store is const exactly when Apply is false.
-/// WritePack: also write the moved particles' copies in the store's pack (sized to the store).
-template <bool PendingKick, bool Apply, Watch What = Watch::kAll, bool WritePack = false,
-          class Store>
+template <bool PendingKick, bool Apply, Watch What = Watch::kAll, class Store>
 DriftReport kick_drift_range(Store& s, double dt, double g, const WatchLines& lines, long lo,
                              long hi) {
   static_assert(Apply == !std::is_const_v<Store>);
-  static_assert(Apply || !WritePack);
   const double dth = 0.5 * dt;
   auto* __restrict x = s.x.data();
   auto* __restrict y = s.y.data();
@@ -48,8 +45,6 @@ DriftReport kick_drift_range(Store& s, double dt, double g, const WatchLines& li
   const double* __restrict xb = s.x_build.data();
   const double* __restrict yb = s.y_build.data();
   const std::uint8_t* __restrict exited = s.exited.data();
-  auto* __restrict pxy = s.pack.xy.data();
-  auto* __restrict pvw = s.pack.vw.data();
   const double exit_y = lines.exit_y, removal_y = lines.removal_y;
   double dmax = 0.0;
   long new_exits = 0, below_removal = 0, nonfinite = 0;
@@ -78,13 +73,6 @@ DriftReport kick_drift_range(Store& s, double dt, double g, const WatchLines& li
       // Gravity first, as LAMMPS adds it (after the pairs there; the sum differs by round-off).
       fy[i] = im[i] != 0.0 ? -(m[i] * g) : 0.0;
       tq[i] = 0.0;
-    }
-    if constexpr (WritePack) {
-      pxy[2 * i] = xi;
-      pxy[2 * i + 1] = yi;
-      pvw[4 * i] = vxi;
-      pvw[4 * i + 1] = vyi;
-      pvw[4 * i + 2] = wi;
     }
     if constexpr (What != Watch::kNothing) {
       const double ddx = xi - xb[i], ddy = yi - yb[i];
@@ -116,9 +104,9 @@ DriftReport kick_drift_share(ParticleStore& s, double dt, double g, const WatchL
 void kick_drift_particles(ParticleStore& s, double dt, double g, const WatchLines& lines,
                           bool pending_kick, long lo, long hi) {
   if (pending_kick)
-    kick_drift_range<true, true, Watch::kNothing, true>(s, dt, g, lines, lo, hi);
+    kick_drift_range<true, true, Watch::kNothing>(s, dt, g, lines, lo, hi);
   else
-    kick_drift_range<false, true, Watch::kNothing, true>(s, dt, g, lines, lo, hi);
+    kick_drift_range<false, true, Watch::kNothing>(s, dt, g, lines, lo, hi);
 }
 
 DriftReport predict_kick_drift(const ParticleStore& s, double dt, double g, const WatchLines& lines,

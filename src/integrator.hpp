@@ -39,7 +39,7 @@ DriftReport kick_drift_team(ParticleStore& s, double dt, double g, const WatchLi
                             bool pending_kick, std::pair<long, long> share);
 
 /// kick_drift of the particles [lo, hi) only, by the calling thread, without a report (the
-/// fused step predicted it). Also writes their copies in s.pack, which must be sized to s.
+/// fused step predicted it).
 void kick_drift_particles(ParticleStore& s, double dt, double g, const WatchLines& lines,
                           bool pending_kick, long lo, long hi);
 

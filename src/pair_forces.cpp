@@ -24,7 +24,7 @@ constexpr int kPad = 16;
 
 /// Contacts of one batch in contiguous arrays, so the force law runs as SIMD. Selection
 /// writes everything it has already loaded (indices, centre distance, radii, per-pair
-/// values); evaluation fetches only the velocities and spins.
+/// values); evaluation gathers only the velocities and spins.
 struct ContactBatch {
   // Indices are compacted 16 at a time: 16 entries of slack.
   alignas(64) Index k[kBatch + kPad];
@@ -32,53 +32,12 @@ struct ContactBatch {
   alignas(64) double dx[kBatch + kPad], dy[kBatch + kPad];
   alignas(64) double ri[kBatch + kPad], rj[kBatch + kPad];
   alignas(64) double meff[kBatch + kPad];
-  alignas(64) double vrx[kBatch + kPad], vry[kBatch + kPad], wsum[kBatch + kPad];
   alignas(64) double hx[kBatch + kPad], hy[kBatch + kPad];
   alignas(64) double fx[kBatch + kPad], fy[kBatch + kPad];
   alignas(64) double ti[kBatch + kPad], tj[kBatch + kPad];
 };
 
 thread_local ContactBatch t_batch;
-
-#if defined(__AVX512F__) && defined(__AVX512BW__) && defined(__AVX512VL__)
-/// Interleaved records of 8 particles, one load each: `base` holds `Width` doubles per particle.
-template <int Width>
-const double* record(const double* base, const Index* id, int l) {
-  return base + static_cast<std::ptrdiff_t>(Width) * id[l];
-}
-
-/// x and y of the 8 particles id[0..8) from the (x, y) pack: 8 loads and 2 shuffles instead of
-/// 2 gathers.
-inline void load_xy8(const double* xy, const Index* id, __m512d& x, __m512d& y) {
-  const auto two = [&](int a, int b) {
-    return _mm256_insertf128_pd(_mm256_zextpd128_pd256(_mm_load_pd(record<2>(xy, id, a))),
-                                _mm_load_pd(record<2>(xy, id, b)), 1);
-  };
-  // Even particles in one register, odd ones in the other: the unpacks then give lane order.
-  const __m512d even = _mm512_insertf64x4(_mm512_zextpd256_pd512(two(0, 2)), two(4, 6), 1);
-  const __m512d odd = _mm512_insertf64x4(_mm512_zextpd256_pd512(two(1, 3)), two(5, 7), 1);
-  x = _mm512_unpacklo_pd(even, odd);
-  y = _mm512_unpackhi_pd(even, odd);
-}
-
-/// vx, vy and omega of the 8 particles id[0..8) from the (vx, vy, omega, 0) pack: 8 loads and
-/// 7 shuffles instead of 3 gathers.
-inline void load_vw8(const double* vw, const Index* id, __m512d& vx, __m512d& vy, __m512d& w) {
-  const auto two = [&](int a, int b) {
-    return _mm512_insertf64x4(_mm512_zextpd256_pd512(_mm256_load_pd(record<4>(vw, id, a))),
-                              _mm256_load_pd(record<4>(vw, id, b)), 1);
-  };
-  const __m512d z0 = two(0, 4), z1 = two(1, 5), z2 = two(2, 6), z3 = two(3, 7);
-  // t0: vx0 vx1 w0 w1 | vx4 vx5 w4 w5; t1: the same with vy; t2, t3: particles 2, 3, 6, 7.
-  const __m512d t0 = _mm512_unpacklo_pd(z0, z1), t1 = _mm512_unpackhi_pd(z0, z1);
-  const __m512d t2 = _mm512_unpacklo_pd(z2, z3), t3 = _mm512_unpackhi_pd(z2, z3);
-  const __m512i first = _mm512_setr_epi64(0, 1, 8, 9, 4, 5, 12, 13);
-  const __m512i second = _mm512_setr_epi64(2, 3, 10, 11, 6, 7, 14, 15);
-  vx = _mm512_permutex2var_pd(t0, first, t2);
-  vy = _mm512_permutex2var_pd(t1, first, t3);
-  w = _mm512_permutex2var_pd(t0, second, t2);
-}
-#endif
 
 /// Pads the batch to whole SIMD lanes with copies of its first contact (evaluated, never
 /// scattered).
@@ -106,7 +65,6 @@ int select_contacts(const ParticleStore& s, NeighborList& list, Index k0, Index 
                     ContactBatch& b) {
   const double* __restrict x = s.x.data();
   const double* __restrict y = s.y.data();
-  const double* __restrict xy = s.pack.xy.data();
   const double* __restrict rad_i = list.radius_i.data();
   const double* __restrict rad_j = list.radius_j.data();
   const Index* __restrict partner = list.partner.data();
@@ -119,6 +77,10 @@ int select_contacts(const ParticleStore& s, NeighborList& list, Index k0, Index 
   int nc = 0;
 #if defined(__AVX512F__) && defined(__AVX512BW__) && defined(__AVX512VL__)
   const __m512d zero = _mm512_setzero_pd();
+  // Gathers with an explicit zero source (the plain form trips g++ 12's uninitialised check).
+  const auto gather = [&](__m256i idx, const double* base) {
+    return _mm512_mask_i32gather_pd(zero, 0xff, idx, base, 8);
+  };
   const __m512i lane16 = _mm512_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15);
   // The lower or upper 8 indices (masked forms: the plain ones trip the same check).
   const auto half = [](__m512i v, int h) {
@@ -129,7 +91,9 @@ int select_contacts(const ParticleStore& s, NeighborList& list, Index k0, Index 
   // entries are then often fewer than 8 consecutive particles, and one load and a permute
   // replace a gather.
   const bool rows_are_storage = list.rows_in_storage_order;
-  const auto owner_values = [&](const double* base, __m256i vi, Index first, Index last) {
+  const auto owner_values = [&](const double* base, __m256i vi, Index first, Index last,
+                                bool window) {
+    if (!window) return gather(vi, base);
     const __mmask8 span = static_cast<__mmask8>((2u << (last - first)) - 1);
     const __m512i rel =
         _mm512_maskz_cvtepi32_epi64(0xff, _mm256_sub_epi32(vi, _mm256_set1_epi32(first)));
@@ -143,34 +107,16 @@ int select_contacts(const ParticleStore& s, NeighborList& list, Index k0, Index 
     // Dead lanes read particle 0: valid, and masked out below.
     const __m512i vi16 = _mm512_maskz_loadu_epi32(live, owner + k);
     const __m512i vj16 = _mm512_maskz_loadu_epi32(live, partner + k);
-    // The pack is read by scalar indices: dead lanes read particle 0 here too.
-    alignas(64) Index own[2 * kLanes], par[2 * kLanes];
-    const Index* io = owner + k;
-    const Index* p = partner + k;
-    if (live != 0xffff) {
-      _mm512_store_si512(own, vi16);
-      _mm512_store_si512(par, vj16);
-      io = own;
-      p = par;
-    }
     __mmask16 t16 = 0;
     __m512d dxs[2], dys[2], ris[2], rjs[2];
     for (int h = 0; h < 2; ++h) {
       const __m256i vi = half(vi16, h);
+      const __m256i vj = half(vj16, h);
       const __mmask8 live_h = static_cast<__mmask8>(live >> (8 * h));
-      const Index* o = io + kLanes * h;
+      const Index* o = owner + k + kLanes * h;
       const bool window = rows_are_storage && live_h == 0xff && o[kLanes - 1] - o[0] < kLanes;
-      __m512d xj, yj;
-      load_xy8(xy, p + kLanes * h, xj, yj);
-      if (window) {
-        dxs[h] = _mm512_sub_pd(owner_values(x, vi, o[0], o[kLanes - 1]), xj);
-        dys[h] = _mm512_sub_pd(owner_values(y, vi, o[0], o[kLanes - 1]), yj);
-      } else {
-        __m512d xi, yi;
-        load_xy8(xy, o, xi, yi);
-        dxs[h] = _mm512_sub_pd(xi, xj);
-        dys[h] = _mm512_sub_pd(yi, yj);
-      }
+      dxs[h] = _mm512_sub_pd(owner_values(x, vi, o[0], o[kLanes - 1], window), gather(vj, x));
+      dys[h] = _mm512_sub_pd(owner_values(y, vi, o[0], o[kLanes - 1], window), gather(vj, y));
       ris[h] = _mm512_maskz_loadu_pd(live_h, rad_i + k + kLanes * h);
       rjs[h] = _mm512_maskz_loadu_pd(live_h, rad_j + k + kLanes * h);
       const __m512d radsum = _mm512_add_pd(ris[h], rjs[h]);
@@ -240,51 +186,26 @@ int select_contacts(const ParticleStore& s, NeighborList& list, Index k0, Index 
   return nc;
 }
 
-/// The relative velocity v_i - v_j and the rolling sum R_i w_i + R_j w_j of every contact of
-/// the batch (padding included), from the velocity pack.
-template <bool Friction>
-void relative_velocities(const ParticleStore& s, int padded, ContactBatch& b) {
-#if defined(__AVX512F__) && defined(__AVX512BW__) && defined(__AVX512VL__)
-  const double* __restrict vw = s.pack.vw.data();
-  for (int c = 0; c < padded; c += kLanes) {
-    __m512d vxi, vyi, wi, vxj, vyj, wj;
-    load_vw8(vw, b.i + c, vxi, vyi, wi);
-    load_vw8(vw, b.j + c, vxj, vyj, wj);
-    _mm512_store_pd(b.vrx + c, _mm512_sub_pd(vxi, vxj));
-    _mm512_store_pd(b.vry + c, _mm512_sub_pd(vyi, vyj));
-    if constexpr (Friction)
-      _mm512_store_pd(b.wsum + c, _mm512_add_pd(_mm512_mul_pd(_mm512_load_pd(b.ri + c), wi),
-                                                _mm512_mul_pd(_mm512_load_pd(b.rj + c), wj)));
-  }
-#else
-  const double* __restrict vx = s.vx.data();
-  const double* __restrict vy = s.vy.data();
-  const double* __restrict w = s.omega.data();
-  for (int c = 0; c < padded; ++c) {
-    const Index i = b.i[c], j = b.j[c];
-    b.vrx[c] = vx[i] - vx[j];
-    b.vry[c] = vy[i] - vy[j];
-    if constexpr (Friction) b.wsum[c] = b.ri[c] * w[i] + b.rj[c] * w[j];
-  }
-#endif
-}
-
-/// Evaluate: fetches the velocities and spins and applies the force law (vectorised).
+/// Evaluate: gathers the velocities and spins and applies the force law (vectorised).
 /// Without friction the spins and histories are not read and no torque is produced.
 template <bool UpdateHistory, bool Friction>
 void evaluate_contacts(const ParticleStore& s, const HookeParams& p, int nc, ContactBatch& b) {
+  const double* __restrict vx = s.vx.data();
+  const double* __restrict vy = s.vy.data();
+  const double* __restrict w = s.omega.data();
   const int padded = (nc + kPad - 1) / kPad * kPad;
   // Whole lanes only: no scalar remainder loop.
   if (padded % kPad != 0) __builtin_unreachable();
-  relative_velocities<Friction>(s, padded, b);
 #pragma omp simd
   for (int c = 0; c < padded; ++c) {
+    const Index i = b.i[c], j = b.j[c];
     const double dx = b.dx[c], dy = b.dy[c];
     const double Ri = b.ri[c], Rj = b.rj[c];
     double hx = Friction ? b.hx[c] : 0.0, hy = Friction ? b.hy[c] : 0.0;
-    const double wsum = Friction ? b.wsum[c] : 0.0;
+    const double wsum = Friction ? Ri * w[i] + Rj * w[j] : 0.0;
     const ContactResult r = hooke_history_contact<UpdateHistory, Friction>(
-        p, dx, dy, dx * dx + dy * dy, Ri + Rj, b.vrx[c], b.vry[c], wsum, b.meff[c], hx, hy);
+        p, dx, dy, dx * dx + dy * dy, Ri + Rj, vx[i] - vx[j], vy[i] - vy[j], wsum, b.meff[c], hx,
+        hy);
     b.fx[c] = r.fx;
     b.fy[c] = r.fy;
     if constexpr (Friction) {
@@ -356,11 +277,6 @@ void block_pair_forces(ParticleStore& s, NeighborList& list, const HookeParams& 
 
 void accumulate_pair_forces(ParticleStore& s, NeighborList& list, const HookeParams& p,
                             bool update_history) {
-  // Anything may have written the store since the last kick-drift: the pack is rewritten.
-  team_single([&] { s.pack.resize(s.size()); });
-  const auto [lo, hi] = thread_share(static_cast<long>(s.size()));
-  s.refresh_pack(lo, hi);
-  team_barrier();
   with_law_variant(update_history, p, [&](auto update, auto friction) {
     all_colours<decltype(update)::value, decltype(friction)::value>(s, list, p);
   });

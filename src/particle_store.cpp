@@ -124,11 +124,7 @@ std::size_t ParticleStore::bytes() const {
   for (const auto* a : {&x, &y, &vx, &vy, &omega, &fx, &fy, &torque, &radius, &mass, &inv_mass,
                         &inv_inertia, &wall_sx, &wall_sy, &floor_sx, &floor_sy, &x_build, &y_build})
     total += b(*a);
-  return total + pack.bytes();
-}
-
-void ParticleStore::refresh_pack(long lo, long hi) {
-  for (long i = lo; i < hi; ++i) pack.set(i, x[i], y[i], vx[i], vy[i], omega[i]);
+  return total;
 }
 
 }  // namespace silodem

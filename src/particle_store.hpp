@@ -4,7 +4,6 @@
 #include <span>
 #include <vector>
 
-#include "kinematics_pack.hpp"
 #include "types.hpp"
 
 namespace silodem {
@@ -56,12 +55,6 @@ class ParticleStore {
   std::vector<double> x_build, y_build;
   // Set when the grain's centre has passed below the floor inside an orifice.
   std::vector<std::uint8_t> exited;
-  // The pair kernel's interleaved copies of x, y, vx, vy, omega (scratch, not state: not
-  // reordered, removed from or checkpointed; see KinematicsPack).
-  KinematicsPack pack;
-
-  /// Copies particles [lo, hi) into the pack (sized to the store: pack.resize(size())).
-  void refresh_pack(long lo, long hi);
 };
 
 /// Sphere mass pi d^3 rho / 6 (LAMMPS atom_style sphere in 2-D with `density`).

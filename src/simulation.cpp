@@ -169,10 +169,8 @@ void Simulation::restore(Step step, const std::vector<std::array<ParticleId, 2>>
 bool Simulation::can_fuse(bool every_step) const {
   // The sweep's order knows only the full-height columns' dependencies (block b writes b
   // and b + 1); shorter blocks (6 colours) run phase by phase.
-  // The sweep's kick-drift writes the pair kernel's pack in place: it must be sized.
   return params_.neighbor.fused_step && !every_step && grid_.nby == 1 &&
-         list_.rows_in_storage_order && list_.num_rows() == store_.size() &&
-         store_.pack.size() == store_.size();
+         list_.rows_in_storage_order && list_.num_rows() == store_.size();
 }
 
 void Simulation::predict_next_drift_team(const WatchLines& lines) {
