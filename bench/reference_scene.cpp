@@ -6,9 +6,11 @@
 #include <sys/resource.h>
 
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <string>
+#include <vector>
 
 #include "bench_scene.hpp"
 #include "state_hash.hpp"
@@ -26,6 +28,48 @@ double bytes_per_particle(const silodem::Simulation& sim) {
   return static_cast<double>(sim.store().bytes() + sim.list().bytes()) /
          static_cast<double>(sim.store().size());
 }
+
+/// How much the set of touching list entries changes from one step to the next: flips of
+/// the touch flags, and the fraction of the pair pass's batches (512 entries of a block) and
+/// of 16-entry groups with at least one flip. Steps with a list rebuild are not compared.
+class TouchChurn {
+ public:
+  void observe(const silodem::Simulation& sim) {
+    const silodem::NeighborList& list = sim.list();
+    if (sim.rebuilds() == rebuilds_ && list.touch.size() == last_.size()) compare(list);
+    rebuilds_ = sim.rebuilds();
+    last_ = list.touch;
+  }
+  void print() const {
+    const auto frac = [](long a, long b) { return b ? static_cast<double>(a) / b : 0.0; };
+    std::printf("touch_churn compared_steps=%ld flips_per_step=%.1f changed_batches512=%.3f "
+                "changed_groups16=%.4f\n",
+                steps_, frac(flips_, steps_), frac(changed_[0], units_[0]),
+                frac(changed_[1], units_[1]));
+  }
+
+ private:
+  void compare(const silodem::NeighborList& list) {
+    ++steps_;
+    const std::size_t nblocks = list.block_row_begin.size() - 1;
+    for (std::size_t b = 0; b < nblocks; ++b) {
+      const long k0 = list.row_begin[list.block_row_begin[b]];
+      const long k1 = list.row_begin[list.block_row_begin[b + 1]];
+      const long width[2] = {512, 16};
+      for (int u = 0; u < 2; ++u)
+        for (long k = k0; k < k1; k += width[u]) {
+          long flips = 0;
+          for (long e = k; e < std::min(k + width[u], k1); ++e) flips += list.touch[e] != last_[e];
+          ++units_[u];
+          changed_[u] += flips > 0;
+          if (u == 0) flips_ += flips;
+        }
+    }
+  }
+  long long rebuilds_ = -1;
+  std::vector<std::uint8_t> last_;
+  long steps_ = 0, flips_ = 0, units_[2] = {0, 0}, changed_[2] = {0, 0};
+};
 
 }  // namespace
 
@@ -51,6 +95,9 @@ int main(int argc, char** argv) {
   double mu = 0.1;
   app.add_option("--mu", mu, "friction coefficient (0: frictionless, no tangential law)")
       ->check(CLI::NonNegativeNumber);
+  bool churn = false;
+  app.add_flag("--touch-churn", churn,
+               "also count how the touching list entries change from step to step (slower)");
   CLI11_PARSE(app, argc, argv);
 
   Simulation sim =
@@ -59,7 +106,11 @@ int main(int argc, char** argv) {
   const double c0 = cpu_seconds();
   const auto t0 = std::chrono::steady_clock::now();
   sim.setup();
-  for (long k = 0; k < steps; ++k) sim.step();
+  TouchChurn touch_churn;
+  for (long k = 0; k < steps; ++k) {
+    sim.step();
+    if (churn) touch_churn.observe(sim);
+  }
   const auto t1 = std::chrono::steady_clock::now();
   const double sec = std::chrono::duration<double>(t1 - t0).count();
   const double cpu = cpu_seconds() - c0;
@@ -77,5 +128,6 @@ int main(int argc, char** argv) {
       static_cast<long long>(sim.fused_steps()),
       sim.list().num_pairs(),
       hash_hex(state_hash(sim.store(), sim.list(), sim.step_count())).c_str());
+  if (churn) touch_churn.print();
   return 0;
 }
