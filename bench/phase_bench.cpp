@@ -45,7 +45,7 @@ void BM_PairForces(benchmark::State& state) {
   Simulation& sim = scene(static_cast<int>(state.range(0)));
   for (auto _ : state) {
 #pragma omp parallel
-    accumulate_pair_forces(sim.store(), sim.list(), sim.params().contact, true);
+    accumulate_pair_forces(sim.mutable_store(), sim.list(), sim.params().contact, true);
   }
   per_particle(state, sim);
 }

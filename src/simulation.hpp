@@ -68,16 +68,16 @@ class Simulation {
   void step();
 
   const SimParams& params() const { return params_; }
-  /// The state at the end of the last step (applies a deferred second half-kick first).
-  /// Call it again after every step(): a reference kept across step() sees velocities
-  /// without that step's second half-kick.
-  /// (Writing through it is allowed between steps: the next step then checks afresh whether
-  /// it needs a rebuild.)
-  ParticleStore& store() {
+  /// The state at the end of the last step, to write to between steps (applies a deferred
+  /// second half-kick first). The next step then runs phase by phase: it checks afresh
+  /// whether it needs a rebuild. Call it again after every step(): a reference kept across
+  /// step() sees velocities without that step's second half-kick.
+  ParticleStore& mutable_store() {
     finish_kick();
     next_drift_known_ = false;
     return store_;
   }
+  /// The same to read: it leaves the next step free to run as one fused sweep.
   const ParticleStore& store() const {
     finish_kick();
     return store_;

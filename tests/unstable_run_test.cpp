@@ -22,7 +22,7 @@ void expect_named_instability(int threads) {
   sim.setup();
   for (int k = 0; k < 5; ++k) sim.step();
   // A grain in the middle of the pile: its NaN velocity reaches its position at the next drift.
-  ParticleStore& s = sim.store();
+  ParticleStore& s = sim.mutable_store();
   std::size_t victim = 0;
   while (s.frozen[victim] || s.y[victim] < 20.0) ++victim;
   const ParticleId id = s.id[victim];
