@@ -107,9 +107,19 @@ int main(int argc, char** argv) {
   const auto t0 = std::chrono::steady_clock::now();
   sim.setup();
   TouchChurn touch_churn;
-  for (long k = 0; k < steps; ++k) {
-    sim.step();
+  // As a run does (RunDriver): fused steps in one parallel region, the others one by one.
+  const auto between = [&] {
     if (churn) touch_churn.observe(sim);
+    return true;
+  };
+  for (long k = 0; k < steps;) {
+    const long fused = sim.run_fused(steps - k, between);
+    k += fused;
+    if (fused == 0) {
+      sim.step();
+      between();
+      ++k;
+    }
   }
   const auto t1 = std::chrono::steady_clock::now();
   const double sec = std::chrono::duration<double>(t1 - t0).count();

@@ -9,17 +9,27 @@ RunSummary RunDriver::run(Step end_step, const std::atomic<bool>* stop) {
   r.first_step = sim_.step_count();
   const auto t0 = std::chrono::steady_clock::now();
   for (auto& o : observers_) o->on_start(sim_);
+  const auto stopping = [&] { return stop && stop->load(std::memory_order_relaxed); };
+  bool halt = false;
+  // After every step: the observers, then whether the run goes on.
+  const auto after_step = [&] {
+    for (auto& o : observers_) {
+      o->on_step(sim_);
+      halt = halt || o->stop_requested();
+    }
+    return !halt && !stopping();
+  };
   while (sim_.step_count() < end_step) {
-    if (stop && stop->load(std::memory_order_relaxed)) {
+    if (stopping()) {
       r.stopped_early = true;
       r.stop_reason = "interrupted";
       break;
     }
-    sim_.step();
-    bool halt = false;
-    for (auto& o : observers_) {
-      o->on_step(sim_);
-      halt = halt || o->stop_requested();
+    // Steps that fuse run in one parallel region, the observers between them on one thread;
+    // any other step on its own.
+    if (sim_.run_fused(end_step - sim_.step_count(), after_step) == 0) {
+      sim_.step();
+      after_step();
     }
     if (halt) {
       r.stopped_early = true;

@@ -215,49 +215,92 @@ void Simulation::fused_sweep_team(bool pending, const WatchLines& lines) {
   if (omp_get_thread_num() == 0) next_drift_ = next;
 }
 
-void Simulation::step() {
+bool Simulation::must_rebuild(const DriftReport& r) const {
   const double half_skin = 0.5 * params_.neighbor.skin;
-  const bool every_step = params_.neighbor.resort == ResortPolicy::kEveryStep;
+  return params_.neighbor.resort == ResortPolicy::kEveryStep || r.nonfinite > 0 ||
+         r.max_disp_sq > half_skin * half_skin;
+}
+
+bool Simulation::next_step_fuses() const {
+  // The report this step's kick-drift will give is known (the same bits) and needs no
+  // rebuild: the whole step is one sweep over the blocks.
+  return can_fuse(params_.neighbor.resort == ResortPolicy::kEveryStep) && next_drift_known_ &&
+         !must_rebuild(next_drift_);
+}
+
+DriftReport Simulation::begin_fused_step() {
+  ++sweep_epoch_;
+  ++fused_steps_;
+  return next_drift_;
+}
+
+void Simulation::end_fused_step(const DriftReport& drift) {
+  // The sweep predicted the next step's report.
+  next_drift_known_ = true;
+  kick_pending_ = true;
+  ++step_;
+  detect_exits_and_recirculate(drift);
+}
+
+Step Simulation::run_fused(Step max_steps, const std::function<bool()>& between) {
+  if (max_steps <= 0 || !next_step_fuses()) return 0;
+  const WatchLines lines = watch_lines();
+  Step done = 0;
+  // Written by one thread between two barriers, read by all after the second.
+  bool more = true;
+  bool pending = kick_pending_;
+  DriftReport drift = begin_fused_step();
+  run_team(parallel_step(), [&] {
+    while (more) {
+      fused_sweep_team(pending, lines);
+      team_single([&] {
+        end_fused_step(drift);
+        ++done;
+        more = between() && done < max_steps && next_step_fuses();
+        if (!more) return;
+        // between() may have completed the deferred half-kick (reading the state).
+        pending = kick_pending_;
+        drift = begin_fused_step();
+      });
+    }
+  });
+  return done;
+}
+
+void Simulation::step() {
   const bool pending = kick_pending_;
   const WatchLines lines = watch_lines();
-  const auto must_rebuild = [&](const DriftReport& r) {
-    return every_step || r.nonfinite > 0 || r.max_disp_sq > half_skin * half_skin;
-  };
-  const bool fuse = can_fuse(every_step);
-  DriftReport drift;
-  if (fuse && next_drift_known_ && !must_rebuild(next_drift_)) {
-    // The report this step's kick-drift will give is known (the same bits): no rebuild, so
-    // the whole step is one sweep over the blocks.
-    drift = next_drift_;
-    ++sweep_epoch_;
-    ++fused_steps_;
+  if (next_step_fuses()) {
+    const DriftReport drift = begin_fused_step();
     run_team(parallel_step(), [&] { fused_sweep_team(pending, lines); });
-  } else {
-    // Phase by phase, in one parallel region. A step that must rebuild the list leaves the
-    // region after the kick-drift, so that the rebuild runs on the whole team (a nested
-    // region would run it on one thread), and opens a second one.
-    const auto forces_then_predict = [&] {
-      forces_team(true);
-      if (fuse) predict_next_drift_team(lines);
-    };
-    run_team(parallel_step(), [&] {
-      const int t = omp_get_thread_num(), nt = omp_get_num_threads();
-      // The particles of this thread's pair blocks: they stay in its cache between phases.
-      const DriftReport mine =
-          kick_drift_team(store_, params_.contact.dt, gravity(), lines, pending,
-                          thread_particle_share(list_, store_.size(), t, nt));
-      if (t == 0) drift = mine;
-      // Every thread has the same report, so all leave together or none does.
-      if (must_rebuild(mine)) return;
-      forces_then_predict();
-    });
-    if (must_rebuild(drift)) {
-      rebuild();
-      run_team(parallel_step(), forces_then_predict);
-    }
+    end_fused_step(drift);
+    return;
   }
-  // The fused sweep and, when this step could have been fused, the phase-by-phase one
-  // predicted the next step's report.
+  // Phase by phase, in one parallel region. A step that must rebuild the list leaves the
+  // region after the kick-drift, so that the rebuild runs on the whole team (a nested
+  // region would run it on one thread), and opens a second one.
+  const bool fuse = can_fuse(params_.neighbor.resort == ResortPolicy::kEveryStep);
+  const auto forces_then_predict = [&] {
+    forces_team(true);
+    if (fuse) predict_next_drift_team(lines);
+  };
+  DriftReport drift;
+  run_team(parallel_step(), [&] {
+    const int t = omp_get_thread_num(), nt = omp_get_num_threads();
+    // The particles of this thread's pair blocks: they stay in its cache between phases.
+    const DriftReport mine =
+        kick_drift_team(store_, params_.contact.dt, gravity(), lines, pending,
+                        thread_particle_share(list_, store_.size(), t, nt));
+    if (t == 0) drift = mine;
+    // Every thread has the same report, so all leave together or none does.
+    if (must_rebuild(mine)) return;
+    forces_then_predict();
+  });
+  if (must_rebuild(drift)) {
+    rebuild();
+    run_team(parallel_step(), forces_then_predict);
+  }
+  // When this step could have been fused, it predicted the next step's report.
   next_drift_known_ = fuse;
   kick_pending_ = true;
   ++step_;

@@ -1,6 +1,7 @@
 #pragma once
 #include <cstddef>
 #include <cstdint>
+#include <functional>
 #include <span>
 #include <vector>
 
@@ -66,6 +67,12 @@ class Simulation {
                const std::vector<std::array<double, 2>>& history);
   /// One step.
   void step();
+  /// Runs up to max_steps steps, as step() would, in one parallel region for as long as each
+  /// next step is a fused one (no rebuild due, nothing changed since the last step's
+  /// prediction), calling between() after each step on one thread while the team waits: it
+  /// sees the state as after step() and returns false to stop. Returns the steps taken; 0 when
+  /// the next step is not a fused one (then call step()). The same bits as step() by step().
+  Step run_fused(Step max_steps, const std::function<bool()>& between);
 
   const SimParams& params() const { return params_; }
   /// The state at the end of the last step, to write to between steps (applies a deferred
@@ -124,6 +131,14 @@ class Simulation {
   /// Whether the step's structure allows one sweep (full-height blocks contiguous in storage);
   /// the step also needs the next drift known and calling for no rebuild.
   bool can_fuse(bool every_step) const;
+  /// Whether a step whose kick-drift gives report r needs a list rebuild first.
+  bool must_rebuild(const DriftReport& r) const;
+  /// Whether the next step will be one fused sweep (step() decides the same way).
+  bool next_step_fuses() const;
+  /// Bookkeeping before and after a fused step's sweep (step() and run_fused share them);
+  /// the sweep itself is fused_sweep_team.
+  DriftReport begin_fused_step();
+  void end_fused_step(const DriftReport& drift);
   /// The fused step's team function (block_sweep.hpp); the next step's report into
   /// next_drift_.
   void fused_sweep_team(bool pending, const WatchLines& lines);

@@ -64,10 +64,13 @@ struct RunResult {
   long exits = 0;
   std::int64_t rebuilds = 0;
   std::int64_t fused_steps = 0;
+  long steps_in_regions = 0;  // steps taken by Simulation::run_fused
 };
 
+/// one_region: step as RunDriver does (runs of fused steps in one parallel region, the
+/// per-step records between them on one thread), else step() by step().
 RunResult run_with_threads(int threads, int steps, bool fused = true, int block_h = 0,
-                           FloorModel floor = FloorModel::kParticles) {
+                           FloorModel floor = FloorModel::kParticles, bool one_region = false) {
   omp_set_num_threads(threads);
   const Config c = flowing_config(floor);
   const InitialState& st = flowing_start(floor);
@@ -78,11 +81,22 @@ RunResult run_with_threads(int threads, int steps, bool fused = true, int block_
   sim.setup();
   RunResult r;
   std::ostringstream dumps;
-  for (int k = 1; k <= steps; ++k) {
-    sim.step();
+  // After every step; reading the state completes the deferred half-kick, inside the region
+  // too.
+  const auto record = [&] {
     r.exits += static_cast<long>(sim.exits().size());
-    if (k % 1000 == 0)
+    if (sim.step_count() % 1000 == 0)
       write_lammps_dump_frame(dumps, sim.store(), sim.step_count(), 0, c.silo.width, 0, 40, true);
+    return true;
+  };
+  const Step end = sim.step_count() + steps;
+  while (sim.step_count() < end) {
+    const Step done = one_region ? sim.run_fused(end - sim.step_count(), record) : 0;
+    r.steps_in_regions += done;
+    if (done == 0) {
+      sim.step();
+      record();
+    }
   }
   r.hash = state_hash(sim.store(), sim.list(), sim.step_count());
   r.dumps = dumps.str();
@@ -123,6 +137,22 @@ TEST(Determinism, FusedStepSameBitsAsPhaseByPhase) {
   EXPECT_TRUE(fused.dumps == phased.dumps) << "dumps differ at threads=" << n;
   EXPECT_EQ(fused.exits, phased.exits);
   EXPECT_EQ(fused.rebuilds, phased.rebuilds);
+}
+
+// Runs of fused steps in one parallel region (as a run's driver steps) with the state read
+// between steps on one thread: the same bits as step() by step(), exits and rebuilds between
+// the runs included.
+TEST(Determinism, FusedStepsInOneRegionSameBitsAsStepByStep) {
+  const int n = threads_under_test();
+  const RunResult region = run_with_threads(n, 6000, true, 0, FloorModel::kParticles, true);
+  const RunResult stepwise = run_with_threads(n, 6000, true, 0, FloorModel::kParticles, false);
+  EXPECT_EQ(stepwise.steps_in_regions, 0);
+  EXPECT_GT(region.steps_in_regions, 6000 / 2) << "the one-region path was hardly taken";
+  EXPECT_EQ(region.fused_steps, stepwise.fused_steps);
+  EXPECT_EQ(hash_hex(region.hash), hash_hex(stepwise.hash)) << "threads=" << n;
+  EXPECT_TRUE(region.dumps == stepwise.dumps) << "dumps differ at threads=" << n;
+  EXPECT_EQ(region.exits, stepwise.exits);
+  EXPECT_EQ(region.rebuilds, stepwise.rebuilds);
 }
 
 // Blocks shorter than the silo (6 colours) have neighbours above and below, which the
