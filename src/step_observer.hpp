@@ -10,7 +10,8 @@ class StepObserver {
   virtual ~StepObserver() = default;
   /// Once, after setup, with the state at the first step of the run.
   virtual void on_start(const Simulation&) {}
-  /// After every step.
+  /// After every step. Between fused steps it runs inside the step's parallel region, on one
+  /// thread while the others wait: it must not call team functions (team_loop.hpp) itself.
   virtual void on_step(const Simulation& sim) = 0;
   /// Once, after the last step (also after an interrupt).
   virtual void on_end(const Simulation&) {}
