@@ -112,15 +112,7 @@ int main(int argc, char** argv) {
     if (churn) touch_churn.observe(sim);
     return true;
   };
-  for (long k = 0; k < steps;) {
-    const long fused = sim.run_fused(steps - k, between);
-    k += fused;
-    if (fused == 0) {
-      sim.step();
-      between();
-      ++k;
-    }
-  }
+  sim.advance(steps, between);
   const auto t1 = std::chrono::steady_clock::now();
   const double sec = std::chrono::duration<double>(t1 - t0).count();
   const double cpu = cpu_seconds() - c0;

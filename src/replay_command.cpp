@@ -97,10 +97,10 @@ int replay_command(const ReplayOptions& o) {
       if (s == at) replayed = hash_hex(state_hash(sim.store(), sim.list(), s));
     };
     visit();
-    while (sim.step_count() < last) {
-      sim.step();
+    sim.advance(last - sim.step_count(), [&] {
       visit();
-    }
+      return true;
+    });
     frames.close();
     const std::string logged = (*ev)["hash"].get<std::string>();
     std::printf("wrote %ld frames to %s\n", written, dump.c_str());

@@ -25,12 +25,8 @@ RunSummary RunDriver::run(Step end_step, const std::atomic<bool>* stop) {
       r.stop_reason = "interrupted";
       break;
     }
-    // Steps that fuse run in one parallel region, the observers between them on one thread;
-    // any other step on its own.
-    if (sim_.run_fused(end_step - sim_.step_count(), after_step) == 0) {
-      sim_.step();
-      after_step();
-    }
+    // Steps that fuse run in one parallel region, the observers between them on one thread.
+    sim_.advance(end_step - sim_.step_count(), after_step);
     if (halt) {
       r.stopped_early = true;
       r.stop_reason = "stopped by an observer";

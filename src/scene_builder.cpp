@@ -155,10 +155,10 @@ InitialState from_sedimentation(const Config& c, const SettleProgress& progress)
   const Step limit = std::max<Step>(1, std::llround(c.initial.settle_time_limit / rep.dt));
   while (sim.step_count() < limit) {
     const Step until = std::min(limit, sim.step_count() + check);
-    while (sim.step_count() < until) {
-      sim.step();
+    sim.advance(until - sim.step_count(), [&] {
       rep.exits += static_cast<long>(sim.exits().size());
-    }
+      return true;
+    });
     rep.steps = sim.step_count();
     rep.time = sim.time();
     rep.ke_per_grain = sim.kinetic_energy_per_grain();

@@ -267,6 +267,22 @@ Step Simulation::run_fused(Step max_steps, const std::function<bool()>& between)
   return done;
 }
 
+Step Simulation::advance(Step n, const std::function<bool()>& after_step) {
+  Step done = 0;
+  bool go = true;
+  const std::function<bool()> record = [&] { return go = after_step(); };
+  while (go && done < n) {
+    const Step fused = run_fused(n - done, record);
+    done += fused;
+    if (fused == 0) {
+      step();
+      ++done;
+      record();
+    }
+  }
+  return done;
+}
+
 void Simulation::step() {
   const bool pending = kick_pending_;
   const WatchLines lines = watch_lines();

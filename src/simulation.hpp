@@ -73,6 +73,10 @@ class Simulation {
   /// sees the state as after step() and returns false to stop. Returns the steps taken; 0 when
   /// the next step is not a fused one (then call step()). The same bits as step() by step().
   Step run_fused(Step max_steps, const std::function<bool()>& between);
+  /// Runs n steps, or fewer if after_step() returns false (it is called after every step, as
+  /// run_fused's between()): runs of fused steps with run_fused, the others with step().
+  /// Returns the steps taken.
+  Step advance(Step n, const std::function<bool()>& after_step);
 
   const SimParams& params() const { return params_; }
   /// The state at the end of the last step, to write to between steps (applies a deferred
