@@ -166,9 +166,11 @@ void Simulation::restore(Step step, const std::vector<std::array<ParticleId, 2>>
   list_.refresh_touch();
 }
 
-bool Simulation::can_fuse(bool every_step) const {
+bool Simulation::can_fuse() const {
   // The sweep's order knows only the full-height columns' dependencies (block b writes b
-  // and b + 1); shorter blocks (6 colours) run phase by phase.
+  // and b + 1); shorter blocks (6 colours) run phase by phase. A re-sort every step
+  // rebuilds every step.
+  const bool every_step = params_.neighbor.resort == ResortPolicy::kEveryStep;
   return params_.neighbor.fused_step && !every_step && grid_.nby == 1 &&
          list_.rows_in_storage_order && list_.num_rows() == store_.size();
 }
@@ -224,8 +226,7 @@ bool Simulation::must_rebuild(const DriftReport& r) const {
 bool Simulation::next_step_fuses() const {
   // The report this step's kick-drift will give is known (the same bits) and needs no
   // rebuild: the whole step is one sweep over the blocks.
-  return can_fuse(params_.neighbor.resort == ResortPolicy::kEveryStep) && next_drift_known_ &&
-         !must_rebuild(next_drift_);
+  return can_fuse() && next_drift_known_ && !must_rebuild(next_drift_);
 }
 
 DriftReport Simulation::begin_fused_step() {
@@ -295,7 +296,7 @@ void Simulation::step() {
   // Phase by phase, in one parallel region. A step that must rebuild the list leaves the
   // region after the kick-drift, so that the rebuild runs on the whole team (a nested
   // region would run it on one thread), and opens a second one.
-  const bool fuse = can_fuse(params_.neighbor.resort == ResortPolicy::kEveryStep);
+  const bool fuse = can_fuse();
   const auto forces_then_predict = [&] {
     forces_team(true);
     if (fuse) predict_next_drift_team(lines);

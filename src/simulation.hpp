@@ -134,7 +134,7 @@ class Simulation {
   void predict_next_drift_team(const WatchLines& lines);
   /// Whether the step's structure allows one sweep (full-height blocks contiguous in storage);
   /// the step also needs the next drift known and calling for no rebuild.
-  bool can_fuse(bool every_step) const;
+  bool can_fuse() const;
   /// Whether a step whose kick-drift gives report r needs a list rebuild first.
   bool must_rebuild(const DriftReport& r) const;
   /// Whether the next step will be one fused sweep (step() decides the same way).
