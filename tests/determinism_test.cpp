@@ -155,6 +155,35 @@ TEST(Determinism, FusedStepsInOneRegionSameBitsAsStepByStep) {
   EXPECT_EQ(region.rebuilds, stepwise.rebuilds);
 }
 
+// advance(n, f) calls f after every step, fused or not, and stops after the step at which f
+// returns false.
+TEST(Determinism, AdvanceCallsAfterEveryStepAndStopsWhenAsked) {
+  omp_set_num_threads(threads_under_test());
+  const Config c = flowing_config();
+  const InitialState& st = flowing_start();
+  Simulation sim(sim_params(c, st.domain), st.store);
+  sim.setup();
+  long calls = 0;
+  Step last_seen = -1;
+  const auto count = [&](long stop_at) {
+    return [&, stop_at] {
+      ++calls;
+      // Each call sees a new step.
+      EXPECT_EQ(sim.step_count(), last_seen + 1);
+      last_seen = sim.step_count();
+      return calls != stop_at;
+    };
+  };
+  last_seen = sim.step_count();
+  EXPECT_EQ(sim.advance(2000, count(-1)), 2000);
+  EXPECT_EQ(calls, 2000);
+  EXPECT_GT(sim.fused_steps(), 1000) << "the runs of fused steps were hardly taken";
+  calls = 0;
+  EXPECT_EQ(sim.advance(500, count(123)), 123);
+  EXPECT_EQ(calls, 123);
+  EXPECT_EQ(sim.step_count(), 2123);
+}
+
 // Blocks shorter than the silo (6 colours) have neighbours above and below, which the
 // sweep's order does not know: such runs must still give the phase-by-phase bits.
 TEST(Determinism, ShortBlocksSameBitsWithAndWithoutFusion) {
