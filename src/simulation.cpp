@@ -1,6 +1,7 @@
 #include "simulation.hpp"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <numeric>
 #include <stdexcept>
@@ -185,11 +186,14 @@ void Simulation::predict_next_drift_team(const WatchLines& lines) {
   if (t == 0) next_drift_ = next;
 }
 
-void Simulation::fused_sweep_team(bool pending, const WatchLines& lines) {
+void Simulation::fused_sweep_team(bool pending, const WatchLines& lines,
+                                  std::span<const double> shares) {
   const HookeParams& p = params_.contact;
   const double g = gravity();
   const int nblocks = static_cast<int>(list_.block_row_begin.size()) - 1;
-  const BlockRun run = thread_block_run(list_, omp_get_thread_num(), omp_get_num_threads());
+  const int t = omp_get_thread_num();
+  const BlockRun run = thread_block_run(list_, t, omp_get_num_threads(), shares);
+  const auto start = std::chrono::steady_clock::now();
   DriftReport next;
   // Blocks [b0, b1) hold the particles [block_row_begin[b0], block_row_begin[b1]).
   const auto particles = [&](int b0, int b1) {
@@ -213,8 +217,11 @@ void Simulation::fused_sweep_team(bool pending, const WatchLines& lines) {
                                 within(floor_candidates_), true);
         next = merge_reports(next, predict_kick_drift(store_, p.dt, g, lines, lo, hi));
       });
+  // The sweep's own time, before the closing wait: what this thread's share cost it.
+  balance_.record(t, run_work(list_, run),
+                  std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
   next = reduce_report_team(next);
-  if (omp_get_thread_num() == 0) next_drift_ = next;
+  if (t == 0) next_drift_ = next;
 }
 
 bool Simulation::must_rebuild(const DriftReport& r) const {
@@ -251,10 +258,13 @@ Step Simulation::run_fused(Step max_steps, const std::function<bool()>& between)
   bool more = true;
   bool pending = kick_pending_;
   DriftReport drift = begin_fused_step();
-  run_team(parallel_step(), [&] {
+  const bool parallel = parallel_step();
+  const std::vector<double>& shares = balance_.shares(parallel ? omp_get_max_threads() : 1);
+  run_team(parallel, [&] {
     while (more) {
-      fused_sweep_team(pending, lines);
+      fused_sweep_team(pending, lines, shares);
       team_single([&] {
+        balance_.update();
         end_fused_step(drift);
         ++done;
         more = between() && done < max_steps && next_step_fuses();
@@ -289,7 +299,10 @@ void Simulation::step() {
   const WatchLines lines = watch_lines();
   if (next_step_fuses()) {
     const DriftReport drift = begin_fused_step();
-    run_team(parallel_step(), [&] { fused_sweep_team(pending, lines); });
+    const bool parallel = parallel_step();
+    const std::vector<double>& shares = balance_.shares(parallel ? omp_get_max_threads() : 1);
+    run_team(parallel, [&] { fused_sweep_team(pending, lines, shares); });
+    balance_.update();
     end_fused_step(drift);
     return;
   }

@@ -11,6 +11,7 @@
 #include "hooke_history.hpp"
 #include "integrator.hpp"
 #include "neighbor_list.hpp"
+#include "thread_balance.hpp"
 #include "particle_store.hpp"
 #include "recirculation.hpp"
 #include "scene_geometry.hpp"
@@ -144,8 +145,8 @@ class Simulation {
   DriftReport begin_fused_step();
   void end_fused_step(const DriftReport& drift);
   /// The fused step's team function (block_sweep.hpp); the next step's report into
-  /// next_drift_.
-  void fused_sweep_team(bool pending, const WatchLines& lines);
+  /// next_drift_. Thread s takes the fraction shares[s] of the blocks' work.
+  void fused_sweep_team(bool pending, const WatchLines& lines, std::span<const double> shares);
 
   /// Applies the deferred second half-kick, if any (logically const: completes the step).
   void finish_kick() const;
@@ -174,6 +175,8 @@ class Simulation {
   DriftReport next_drift_;
   SweepMarks marks_;
   long sweep_epoch_ = 0;
+  // The fused step's shares of the work per thread, from the threads' measured speeds.
+  ThreadBalance balance_;
   std::int64_t fused_steps_ = 0;
 };
 

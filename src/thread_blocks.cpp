@@ -14,21 +14,25 @@ long block_work(const NeighborList& list, int b) {
 
 }  // namespace
 
-BlockRun thread_block_run(const NeighborList& list, int t, int nt) {
+namespace {
+
+/// Blocks go in pairs (2k, 2k + 1) to the thread whose share of the work holds the pair's
+/// middle: owners never decrease, so each thread's blocks are contiguous, and every run but
+/// the first starts at an even block, where the fused step's sweep needs no wait.
+/// owner_of(2 x middle, 2 x total work) names the thread of a pair.
+template <class Owner>
+BlockRun run_of(const NeighborList& list, int t, int nt, Owner&& owner_of) {
   const int nblocks = static_cast<int>(list.block_row_begin.size()) - 1;
   if (nt <= 1 || nblocks <= 0) return {0, std::max(nblocks, 0)};
   long total = 0;
   for (int b = 0; b < nblocks; ++b) total += block_work(list, b);
   total = std::max(total, 1L);
-  // Blocks go in pairs (2k, 2k + 1) to the thread whose share of the work holds the pair's
-  // middle: owners never decrease, so each thread's blocks are contiguous, and every run but
-  // the first starts at an even block, where the fused step's sweep needs no wait.
   BlockRun run{nblocks, nblocks};
   long before = 0;
   bool started = false;
   for (int b = 0; b < nblocks; b += 2) {
     const long e = block_work(list, b) + (b + 1 < nblocks ? block_work(list, b + 1) : 0);
-    const long owner = std::min<long>(nt - 1, (2 * before + e) * nt / (2 * total));
+    const long owner = std::min<long>(nt - 1, owner_of(2 * before + e, 2 * total));
     if (owner >= t && !started) {
       run.first = b;
       started = true;
@@ -41,6 +45,25 @@ BlockRun thread_block_run(const NeighborList& list, int t, int nt) {
   }
   if (!started) run.first = run.last = nblocks;
   return run;
+}
+
+}  // namespace
+
+BlockRun thread_block_run(const NeighborList& list, int t, int nt) {
+  // Integer arithmetic: equal shares split at exactly the same blocks on every machine.
+  return run_of(list, t, nt, [nt](long middle, long total) { return middle * nt / total; });
+}
+
+BlockRun thread_block_run(const NeighborList& list, int t, int nt,
+                          std::span<const double> shares) {
+  if (static_cast<int>(shares.size()) != nt) return thread_block_run(list, t, nt);
+  return run_of(list, t, nt, [&](long middle, long total) {
+    const double at = static_cast<double>(middle) / static_cast<double>(total);
+    double end = 0.0;
+    for (int s = 0; s < nt; ++s)
+      if (at < (end += shares[s])) return static_cast<long>(s);
+    return static_cast<long>(nt - 1);
+  });
 }
 
 long run_work(const NeighborList& list, BlockRun run) {

@@ -1,5 +1,6 @@
 #pragma once
 #include <cstddef>
+#include <span>
 #include <utility>
 
 #include "neighbor_list.hpp"
@@ -15,6 +16,9 @@ struct BlockRun {
   int first = 0, last = 0;
 };
 BlockRun thread_block_run(const NeighborList& list, int t, int nt);
+/// The same with thread s taking the fraction shares[s] of the work (the fractions of all nt
+/// threads, summing to 1): a faster core takes more.
+BlockRun thread_block_run(const NeighborList& list, int t, int nt, std::span<const double> shares);
 
 /// Estimated work of the blocks [run.first, run.last).
 long run_work(const NeighborList& list, BlockRun run);

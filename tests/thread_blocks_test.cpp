@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <vector>
 
 #include "test_support.hpp"
 
@@ -62,6 +63,43 @@ TEST(ThreadBlocks, ParticleSharesCoverTheStoreOnceInOrder) {
       next = hi;
     }
     EXPECT_EQ(next, static_cast<long>(n)) << nt << " threads";
+  }
+}
+
+// Unequal shares (a faster core takes more): still contiguous runs in thread order from even
+// blocks, covering every block once, each within one pair of blocks of its share of the work.
+TEST(ThreadBlocks, WeightedRunsFollowTheShares) {
+  const LammpsData d = read_lammps_data(test::data_path("settled_w40_mu0.1.data"), 2);
+  Simulation sim(test::reference_params(d), test::store_from(d));
+  sim.setup();
+  const NeighborList& list = sim.list();
+  const int nblocks = static_cast<int>(list.block_row_begin.size()) - 1;
+  long total = 0, largest = 0;
+  for (int b = 0; b < nblocks; ++b) total += block_work_of(list, b);
+  for (int b = 0; b < nblocks; b += 2)
+    largest = std::max(largest, run_work(list, {b, std::min(b + 2, nblocks)}));
+  const std::vector<std::vector<double>> cases = {
+      {0.6, 0.4}, {0.4, 0.6}, {0.5, 0.5}, {0.2, 0.3, 0.5}, {0.1, 0.2, 0.3, 0.4}};
+  for (const auto& shares : cases) {
+    const int nt = static_cast<int>(shares.size());
+    int next = 0;
+    for (int t = 0; t < nt; ++t) {
+      const BlockRun run = thread_block_run(list, t, nt, shares);
+      EXPECT_EQ(run.first, next) << "thread " << t << " of " << nt;
+      EXPECT_TRUE(run.first == run.last || run.first % 2 == 0) << "thread " << t << " of " << nt;
+      next = run.last;
+      EXPECT_LE(std::abs(static_cast<double>(run_work(list, run)) - shares[t] * total),
+                static_cast<double>(largest))
+          << "thread " << t << " of " << nt;
+    }
+    EXPECT_EQ(next, nblocks) << nt << " threads";
+  }
+  // Equal shares split exactly where the unweighted runs do.
+  for (int t = 0; t < 2; ++t) {
+    const BlockRun even = thread_block_run(list, t, 2, std::vector<double>{0.5, 0.5});
+    const BlockRun plain = thread_block_run(list, t, 2);
+    EXPECT_EQ(even.first, plain.first);
+    EXPECT_EQ(even.last, plain.last);
   }
 }
 

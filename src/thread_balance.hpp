@@ -1,0 +1,26 @@
+#pragma once
+#include <vector>
+
+namespace silodem {
+
+/// Shares of the fused step's work per thread, in proportion to each thread's measured speed
+/// (estimated work units per second of its sweep), smoothed over some tens of steps. The two
+/// vCPUs of the benchmark machine differ by up to a fifth in speed, and an even split leaves
+/// the faster one waiting at the end of every step. Which thread takes a block never changes a
+/// result, so neither do the shares: they move only where the time goes.
+class ThreadBalance {
+ public:
+  /// Fractions of the work for a team of nt (equal until measured; they sum to 1).
+  const std::vector<double>& shares(int nt);
+  /// Thread t's sweep of `work` units took `seconds` (each thread its own slot, in the region).
+  void record(int t, long work, double seconds);
+  /// Folds the recorded sweeps into the speeds and the shares (once per step, by one thread
+  /// while the others wait).
+  void update();
+
+ private:
+  std::vector<double> speed_, shares_, seconds_;
+  std::vector<long> work_;
+};
+
+}  // namespace silodem
