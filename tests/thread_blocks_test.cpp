@@ -16,18 +16,31 @@ long block_work_of(const NeighborList& list, int b) {
   return run_work(list, {b, b + 1});
 }
 
-TEST(ThreadBlocks, RunsCoverEveryBlockOnceInOrderAndBalanceTheWork) {
-  const LammpsData d = read_lammps_data(test::data_path("settled_w40_mu0.1.data"), 2);
-  Simulation sim(test::reference_params(d), test::store_from(d));
-  sim.setup();
-  const NeighborList& list = sim.list();
-  const int nblocks = static_cast<int>(list.block_row_begin.size()) - 1;
-  ASSERT_GT(nblocks, 8);
+/// The reference scene's list after setup, with its block count, total work and the largest
+/// work of a pair of blocks (runs are made of pairs (2k, 2k + 1)): a run may differ from its
+/// share by at most that.
+struct ReferenceBlocks {
+  ReferenceBlocks()
+      : d(read_lammps_data(test::data_path("settled_w40_mu0.1.data"), 2)),
+        sim(test::reference_params(d), test::store_from(d)) {
+    sim.setup();
+    nblocks = static_cast<int>(sim.list().block_row_begin.size()) - 1;
+    for (int b = 0; b < nblocks; ++b) total += block_work_of(sim.list(), b);
+    for (int b = 0; b < nblocks; b += 2)
+      largest = std::max(largest, run_work(sim.list(), {b, std::min(b + 2, nblocks)}));
+  }
+  LammpsData d;
+  Simulation sim;
+  int nblocks = 0;
   long total = 0, largest = 0;
-  for (int b = 0; b < nblocks; ++b) total += block_work_of(list, b);
-  // Runs are made of pairs of blocks (2k, 2k + 1).
-  for (int b = 0; b < nblocks; b += 2)
-    largest = std::max(largest, run_work(list, {b, std::min(b + 2, nblocks)}));
+};
+
+TEST(ThreadBlocks, RunsCoverEveryBlockOnceInOrderAndBalanceTheWork) {
+  const ReferenceBlocks ref;
+  const NeighborList& list = ref.sim.list();
+  const int nblocks = ref.nblocks;
+  const long total = ref.total, largest = ref.largest;
+  ASSERT_GT(nblocks, 8);
   for (int nt = 1; nt <= 8; ++nt) {
     int next = 0;
     for (int t = 0; t < nt; ++t) {
@@ -69,15 +82,10 @@ TEST(ThreadBlocks, ParticleSharesCoverTheStoreOnceInOrder) {
 // Unequal shares (a faster core takes more): still contiguous runs in thread order from even
 // blocks, covering every block once, each within one pair of blocks of its share of the work.
 TEST(ThreadBlocks, WeightedRunsFollowTheShares) {
-  const LammpsData d = read_lammps_data(test::data_path("settled_w40_mu0.1.data"), 2);
-  Simulation sim(test::reference_params(d), test::store_from(d));
-  sim.setup();
-  const NeighborList& list = sim.list();
-  const int nblocks = static_cast<int>(list.block_row_begin.size()) - 1;
-  long total = 0, largest = 0;
-  for (int b = 0; b < nblocks; ++b) total += block_work_of(list, b);
-  for (int b = 0; b < nblocks; b += 2)
-    largest = std::max(largest, run_work(list, {b, std::min(b + 2, nblocks)}));
+  const ReferenceBlocks ref;
+  const NeighborList& list = ref.sim.list();
+  const int nblocks = ref.nblocks;
+  const long total = ref.total, largest = ref.largest;
   const std::vector<std::vector<double>> cases = {
       {0.6, 0.4}, {0.4, 0.6}, {0.5, 0.5}, {0.2, 0.3, 0.5}, {0.1, 0.2, 0.3, 0.4}};
   for (const auto& shares : cases) {
