@@ -12,10 +12,6 @@ long block_work(const NeighborList& list, int b) {
              : list.row_begin[list.block_row_begin[b + 1]] - list.row_begin[list.block_row_begin[b]];
 }
 
-}  // namespace
-
-namespace {
-
 /// Blocks go in pairs (2k, 2k + 1) to the thread whose share of the work holds the pair's
 /// middle: owners never decrease, so each thread's blocks are contiguous, and every run but
 /// the first starts at an even block, where the fused step's sweep needs no wait.
