@@ -131,6 +131,11 @@ int main(int argc, char** argv) {
       static_cast<long long>(sim.fused_steps()),
       sim.list().num_pairs(),
       hash_hex(state_hash(sim.store(), sim.list(), sim.step_count())).c_str());
+  // How the fused sweep split the work between the threads at the end (thread_balance.hpp).
+  std::printf("thread_shares=");
+  for (std::size_t t = 0; t < sim.thread_shares().size(); ++t)
+    std::printf("%s%.3f", t ? "," : "", sim.thread_shares()[t]);
+  std::printf("\n");
   if (churn) touch_churn.print();
   return 0;
 }

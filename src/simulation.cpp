@@ -295,17 +295,10 @@ Step Simulation::advance(Step n, const std::function<bool()>& after_step) {
 }
 
 void Simulation::step() {
+  // A step that fuses is a run of one fused step.
+  if (run_fused(1, [] { return true; }) == 1) return;
   const bool pending = kick_pending_;
   const WatchLines lines = watch_lines();
-  if (next_step_fuses()) {
-    const DriftReport drift = begin_fused_step();
-    const bool parallel = parallel_step();
-    const std::vector<double>& shares = balance_.shares(parallel ? omp_get_max_threads() : 1);
-    run_team(parallel, [&] { fused_sweep_team(pending, lines, shares); });
-    balance_.update();
-    end_fused_step(drift);
-    return;
-  }
   // Phase by phase, in one parallel region. A step that must rebuild the list leaves the
   // region after the kick-drift, so that the rebuild runs on the whole team (a nested
   // region would run it on one thread), and opens a second one.

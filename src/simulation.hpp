@@ -11,10 +11,10 @@
 #include "hooke_history.hpp"
 #include "integrator.hpp"
 #include "neighbor_list.hpp"
-#include "thread_balance.hpp"
 #include "particle_store.hpp"
 #include "recirculation.hpp"
 #include "scene_geometry.hpp"
+#include "thread_balance.hpp"
 
 namespace silodem {
 
@@ -104,6 +104,8 @@ class Simulation {
   std::int64_t rebuilds() const { return rebuilds_; }
   /// Steps that ran as one sweep over the blocks (NeighborParams::fused_step).
   std::int64_t fused_steps() const { return fused_steps_; }
+  /// The fused sweep's current shares of the work per thread (ThreadBalance).
+  const std::vector<double>& thread_shares() const { return balance_.current(); }
   /// Ids of grains taken out because they fell out of the grid (recirculation off only).
   const std::vector<ParticleId>& lost() const { return lost_; }
   const std::vector<Index>& wall_candidates() const { return wall_candidates_; }
@@ -133,8 +135,8 @@ class Simulation {
   /// Team function after complete forces: the report of the next step's kick-drift
   /// (predict_kick_drift over the team) into next_drift_.
   void predict_next_drift_team(const WatchLines& lines);
-  /// Whether the step's structure allows one sweep (full-height blocks contiguous in storage);
-  /// the step also needs the next drift known and calling for no rebuild.
+  /// Whether the step's structure allows one sweep (full-height blocks contiguous in
+  /// storage); next_step_fuses() also needs the next drift known and calling for no rebuild.
   bool can_fuse() const;
   /// Whether a step whose kick-drift gives report r needs a list rebuild first.
   bool must_rebuild(const DriftReport& r) const;

@@ -12,6 +12,8 @@ class ThreadBalance {
  public:
   /// Fractions of the work for a team of nt (equal until measured; they sum to 1).
   const std::vector<double>& shares(int nt);
+  /// The shares as last computed (empty before the first parallel sweep).
+  const std::vector<double>& current() const { return shares_; }
   /// Thread t's sweep of `work` units took `seconds` (each thread its own slot, in the region).
   void record(int t, long work, double seconds);
   /// Folds the recorded sweeps into the speeds and the shares (once per step, by one thread
