@@ -4,6 +4,7 @@
 #include <omp.h>
 
 #include <algorithm>
+#include <cstddef>
 #include <cstdint>
 
 #include "team_loop.hpp"
@@ -36,6 +37,18 @@ struct ContactBatch {
   alignas(64) double fx[kBatch + kPad], fy[kBatch + kPad];
   alignas(64) double ti[kBatch + kPad], tj[kBatch + kPad];
 };
+
+// The arrays' distances, for the selection's stores.
+constexpr std::ptrdiff_t kIndexStride = kBatch + kPad;
+constexpr std::ptrdiff_t kFieldStride = kBatch + kPad;
+static_assert(offsetof(ContactBatch, i) - offsetof(ContactBatch, k) == kIndexStride * sizeof(Index) &&
+              offsetof(ContactBatch, j) - offsetof(ContactBatch, i) == kIndexStride * sizeof(Index));
+static_assert(offsetof(ContactBatch, dy) - offsetof(ContactBatch, dx) == kFieldStride * sizeof(double) &&
+              offsetof(ContactBatch, ri) - offsetof(ContactBatch, dx) == 2 * kFieldStride * sizeof(double) &&
+              offsetof(ContactBatch, rj) - offsetof(ContactBatch, dx) == 3 * kFieldStride * sizeof(double) &&
+              offsetof(ContactBatch, meff) - offsetof(ContactBatch, dx) == 4 * kFieldStride * sizeof(double) &&
+              offsetof(ContactBatch, hx) - offsetof(ContactBatch, dx) == 5 * kFieldStride * sizeof(double) &&
+              offsetof(ContactBatch, hy) - offsetof(ContactBatch, dx) == 6 * kFieldStride * sizeof(double));
 
 thread_local ContactBatch t_batch;
 
@@ -134,22 +147,28 @@ int select_contacts(const ParticleStore& s, NeighborList& list, Index k0, Index 
     _mm512_mask_storeu_pd(hx + k + kLanes, static_cast<__mmask8>(stopped >> 8), zero);
     _mm512_mask_storeu_pd(hy + k + kLanes, static_cast<__mmask8>(stopped >> 8), zero);
     _mm_mask_storeu_epi8(was + k, live, _mm_maskz_mov_epi8(t16, _mm_set1_epi8(1)));
+    // One address per group: the batch's arrays lie at fixed distances from each other, and
+    // g++ would otherwise keep a pointer per array and run out of registers.
+    Index* const oi = b.k + nc;
     _mm512_storeu_si512(
-        b.k + nc, _mm512_maskz_compress_epi32(t16, _mm512_add_epi32(_mm512_set1_epi32(k), lane16)));
-    _mm512_storeu_si512(b.i + nc, _mm512_maskz_compress_epi32(t16, vi16));
-    _mm512_storeu_si512(b.j + nc, _mm512_maskz_compress_epi32(t16, vj16));
+        oi, _mm512_maskz_compress_epi32(t16, _mm512_add_epi32(_mm512_set1_epi32(k), lane16)));
+    _mm512_storeu_si512(oi + kIndexStride, _mm512_maskz_compress_epi32(t16, vi16));
+    _mm512_storeu_si512(oi + 2 * kIndexStride, _mm512_maskz_compress_epi32(t16, vj16));
     for (int h = 0; h < 2; ++h) {
       const __mmask8 t = static_cast<__mmask8>(t16 >> (8 * h));
       const Index kh = k + kLanes * h;
-      _mm512_storeu_pd(b.dx + nc, _mm512_maskz_compress_pd(t, dxs[h]));
-      _mm512_storeu_pd(b.dy + nc, _mm512_maskz_compress_pd(t, dys[h]));
-      _mm512_storeu_pd(b.ri + nc, _mm512_maskz_compress_pd(t, ris[h]));
-      _mm512_storeu_pd(b.rj + nc, _mm512_maskz_compress_pd(t, rjs[h]));
-      _mm512_storeu_pd(b.meff + nc,
-                       _mm512_maskz_compress_pd(t, _mm512_maskz_loadu_pd(t, meff + kh)));
+      double* const od = b.dx + nc;
+      const auto put = [&](int field, __m512d v) {
+        _mm512_storeu_pd(od + field * kFieldStride, _mm512_maskz_compress_pd(t, v));
+      };
+      put(0, dxs[h]);
+      put(1, dys[h]);
+      put(2, ris[h]);
+      put(3, rjs[h]);
+      put(4, _mm512_maskz_loadu_pd(t, meff + kh));
       if constexpr (Friction) {
-        _mm512_storeu_pd(b.hx + nc, _mm512_maskz_compress_pd(t, _mm512_maskz_loadu_pd(t, hx + kh)));
-        _mm512_storeu_pd(b.hy + nc, _mm512_maskz_compress_pd(t, _mm512_maskz_loadu_pd(t, hy + kh)));
+        put(5, _mm512_maskz_loadu_pd(t, hx + kh));
+        put(6, _mm512_maskz_loadu_pd(t, hy + kh));
       }
       nc += __builtin_popcount(t);
     }
@@ -244,7 +263,11 @@ template <bool UpdateHistory, bool Friction>
 void block_pairs(ParticleStore& s, NeighborList& list, const HookeParams& p, int blk) {
   const Index k0 = list.row_begin[list.block_row_begin[blk]];
   const Index k1 = list.row_begin[list.block_row_begin[blk + 1]];
-  ContactBatch& b = t_batch;
+  ContactBatch* bp = &t_batch;
+  // Hides that the batch is thread-local: g++ otherwise re-derives each array's address from
+  // the thread pointer inside the selection loop and runs out of registers.
+  asm("" : "+r"(bp));
+  ContactBatch& b = *bp;
   for (Index k = k0; k < k1; k += kBatch) {
     const int nc = select_contacts<Friction>(s, list, k, std::min<Index>(k + kBatch, k1), b);
     evaluate_contacts<UpdateHistory, Friction>(s, p, nc, b);
