@@ -14,6 +14,11 @@ option(SILODEM_ENABLE_SANITIZERS "Build with address and undefined-behaviour san
 # The force kernels are written for the compiler to vectorise; -march=native gives AVX2 /
 # AVX-512 on the machines this runs on. Bits are reproducible for one binary (the contract).
 set(SILODEM_ARCH "native" CACHE STRING "Value for -march (empty: compiler default)")
+# g++ 12 has no model of Zen 5 and tunes -march=native there as znver3, whose 8-lane gathers in
+# the auto-vectorised force law are slower on this machine than the vectors that generic
+# tuning builds from scalar loads: the step is 5 to 8 % faster (bench/RESULTS.md). Tuning
+# changes no result: same bits.
+set(SILODEM_TUNE "generic" CACHE STRING "Value for -mtune (empty: the compiler's choice)")
 
 find_package(OpenMP REQUIRED)
 find_package(fmt REQUIRED)
@@ -32,6 +37,9 @@ set(SILODEM_FP_FLAGS -ffp-contract=off -fno-fast-math -fno-math-errno -fno-trapp
 add_compile_options(-Wall -Wextra -Wpedantic ${SILODEM_FP_FLAGS})
 if(SILODEM_ARCH)
   add_compile_options(-march=${SILODEM_ARCH})
+endif()
+if(SILODEM_TUNE)
+  add_compile_options(-mtune=${SILODEM_TUNE})
 endif()
 if(SILODEM_ENABLE_SANITIZERS)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer)

@@ -180,7 +180,9 @@ DriftReport kick_drift_team(ParticleStore& s, double dt, double g, const WatchLi
 }
 
 void second_kick(ParticleStore& s, double dt) {
-  const auto [lo, hi] = thread_share(static_cast<long>(s.size()));
+  // Not a structured binding: clang 14 cannot use one inside the simd loop.
+  const std::pair<long, long> share = thread_share(static_cast<long>(s.size()));
+  const long lo = share.first, hi = share.second;
   const double dth = 0.5 * dt;
   double* __restrict vx = s.vx.data();
   double* __restrict vy = s.vy.data();

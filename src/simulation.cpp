@@ -207,7 +207,9 @@ void Simulation::fused_sweep_team(bool pending, const WatchLines& lines,
       },
       [&](int b) { block_pair_forces(store_, list_, p, b, true); },
       [&](int b0, int b1) {
-        const auto [lo, hi] = particles(b0, b1);
+        // Not a structured binding: clang 14 cannot capture one in the lambda below.
+        const std::pair<long, long> range = particles(b0, b1);
+        const long lo = range.first, hi = range.second;
         // The blocks' wall and floor candidates (the lists are in storage order).
         const auto within = [&](const std::vector<Index>& c) {
           const auto first = std::lower_bound(c.begin(), c.end(), lo);
