@@ -38,17 +38,11 @@ struct ContactBatch {
   alignas(64) double ti[kBatch + kPad], tj[kBatch + kPad];
 };
 
-// The arrays' distances, for the selection's stores.
-constexpr std::ptrdiff_t kIndexStride = kBatch + kPad;
-constexpr std::ptrdiff_t kFieldStride = kBatch + kPad;
-static_assert(offsetof(ContactBatch, i) - offsetof(ContactBatch, k) == kIndexStride * sizeof(Index) &&
-              offsetof(ContactBatch, j) - offsetof(ContactBatch, i) == kIndexStride * sizeof(Index));
-static_assert(offsetof(ContactBatch, dy) - offsetof(ContactBatch, dx) == kFieldStride * sizeof(double) &&
-              offsetof(ContactBatch, ri) - offsetof(ContactBatch, dx) == 2 * kFieldStride * sizeof(double) &&
-              offsetof(ContactBatch, rj) - offsetof(ContactBatch, dx) == 3 * kFieldStride * sizeof(double) &&
-              offsetof(ContactBatch, meff) - offsetof(ContactBatch, dx) == 4 * kFieldStride * sizeof(double) &&
-              offsetof(ContactBatch, hx) - offsetof(ContactBatch, dx) == 5 * kFieldStride * sizeof(double) &&
-              offsetof(ContactBatch, hy) - offsetof(ContactBatch, dx) == 6 * kFieldStride * sizeof(double));
+// The selection stores a group's compacted fields through one address: each array starts
+// kStride elements after the one before it.
+constexpr std::ptrdiff_t kStride = kBatch + kPad;
+static_assert(offsetof(ContactBatch, j) - offsetof(ContactBatch, k) == 2 * kStride * sizeof(Index));
+static_assert(offsetof(ContactBatch, hy) - offsetof(ContactBatch, dx) == 6 * kStride * sizeof(double));
 
 thread_local ContactBatch t_batch;
 
@@ -147,19 +141,19 @@ int select_contacts(const ParticleStore& s, NeighborList& list, Index k0, Index 
     _mm512_mask_storeu_pd(hx + k + kLanes, static_cast<__mmask8>(stopped >> 8), zero);
     _mm512_mask_storeu_pd(hy + k + kLanes, static_cast<__mmask8>(stopped >> 8), zero);
     _mm_mask_storeu_epi8(was + k, live, _mm_maskz_mov_epi8(t16, _mm_set1_epi8(1)));
-    // One address per group: the batch's arrays lie at fixed distances from each other, and
-    // g++ would otherwise keep a pointer per array and run out of registers.
+    // One address per group (kStride): g++ would otherwise keep a pointer per array and run
+    // out of registers.
     Index* const oi = b.k + nc;
     _mm512_storeu_si512(
         oi, _mm512_maskz_compress_epi32(t16, _mm512_add_epi32(_mm512_set1_epi32(k), lane16)));
-    _mm512_storeu_si512(oi + kIndexStride, _mm512_maskz_compress_epi32(t16, vi16));
-    _mm512_storeu_si512(oi + 2 * kIndexStride, _mm512_maskz_compress_epi32(t16, vj16));
+    _mm512_storeu_si512(oi + kStride, _mm512_maskz_compress_epi32(t16, vi16));
+    _mm512_storeu_si512(oi + 2 * kStride, _mm512_maskz_compress_epi32(t16, vj16));
     for (int h = 0; h < 2; ++h) {
       const __mmask8 t = static_cast<__mmask8>(t16 >> (8 * h));
       const Index kh = k + kLanes * h;
       double* const od = b.dx + nc;
       const auto put = [&](int field, __m512d v) {
-        _mm512_storeu_pd(od + field * kFieldStride, _mm512_maskz_compress_pd(t, v));
+        _mm512_storeu_pd(od + field * kStride, _mm512_maskz_compress_pd(t, v));
       };
       put(0, dxs[h]);
       put(1, dys[h]);
