@@ -140,10 +140,10 @@ class Simulation {
   bool can_fuse() const;
   /// Whether a step whose kick-drift gives report r needs a list rebuild first.
   bool must_rebuild(const DriftReport& r) const;
-  /// Whether the next step will be one fused sweep (step() decides the same way).
+  /// Whether the next step will be one fused sweep (run_fused's test, also for step()).
   bool next_step_fuses() const;
-  /// Bookkeeping before and after a fused step's sweep (step() and run_fused share them);
-  /// the sweep itself is fused_sweep_team.
+  /// run_fused's bookkeeping before and after each fused step's sweep; the sweep itself is
+  /// fused_sweep_team.
   DriftReport begin_fused_step();
   void end_fused_step(const DriftReport& drift);
   /// The fused step's team function (block_sweep.hpp); the next step's report into
