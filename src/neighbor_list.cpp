@@ -90,8 +90,8 @@ std::size_t NeighborList::bytes() const {
   auto b = [](const auto& v) { return v.capacity() * sizeof(v[0]); };
   std::size_t colours = 0;
   for (const auto& c : colour_blocks) colours += b(c);
-  return b(owner) + b(row_begin) + b(partner) + b(pair_owner) + b(meff) + b(radius_i) +
-         b(radius_j) + b(hist_x) + b(hist_y) + b(touch) + b(block_row_begin) + colours;
+  return b(owner) + b(row_begin) + b(partner) + b(pair_owner) + b(meff) + b(radius_j) +
+         b(hist_x) + b(hist_y) + b(touch) + b(block_row_begin) + colours;
 }
 
 void NeighborList::build(const CellGrid& grid, const CellSort& cells, const ParticleStore& store,
@@ -122,7 +122,6 @@ void NeighborList::build(const CellGrid& grid, const CellSort& cells, const Part
   partner.resize(pairs);
   pair_owner.resize(pairs);
   meff.resize(pairs);
-  radius_i.resize(pairs);
   radius_j.resize(pairs);
   hist_x.resize(pairs);
   hist_y.resize(pairs);
@@ -141,7 +140,6 @@ void NeighborList::build(const CellGrid& grid, const CellSort& cells, const Part
       // LAMMPS's effective mass: a frozen partner counts as infinitely heavy.
       const double mi = store.mass[i], mj = store.mass[j];
       meff[k] = store.frozen[i] ? mj : (store.frozen[j] ? mi : mi * mj / (mi + mj));
-      radius_i[k] = store.radius[i];
       radius_j[k] = store.radius[j];
       const auto h = old_index.empty() ? std::array<double, 2>{0.0, 0.0}
                                        : lookup(old, old_row, old_index[i], old_index[j]);

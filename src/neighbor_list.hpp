@@ -22,8 +22,9 @@ class NeighborList {
   std::vector<Index> partner;    // storage index of j
   std::vector<Index> pair_owner; // storage index of i (the row's owner), per entry
   std::vector<double> meff;      // LAMMPS effective mass of the pair (constant per pair)
-  // Radii of i and j, per entry: contiguous loads in the force pass instead of two gathers.
-  std::vector<double> radius_i, radius_j;
+  // Radius of j, per entry: a contiguous load in the force pass instead of a gather (the
+  // row owner's comes from its particle, which the pass loads through a window).
+  std::vector<double> radius_j;
   std::vector<double> hist_x, hist_y;
   // 1 if the entry touched when last evaluated (0 guarantees a zero history).
   std::vector<std::uint8_t> touch;

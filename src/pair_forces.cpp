@@ -72,7 +72,7 @@ int select_contacts(const ParticleStore& s, NeighborList& list, Index k0, Index 
                     ContactBatch& b) {
   const double* __restrict x = s.x.data();
   const double* __restrict y = s.y.data();
-  const double* __restrict rad_i = list.radius_i.data();
+  const double* __restrict rad = s.radius.data();
   const double* __restrict rad_j = list.radius_j.data();
   const Index* __restrict partner = list.partner.data();
   const Index* __restrict owner = list.pair_owner.data();
@@ -124,7 +124,7 @@ int select_contacts(const ParticleStore& s, NeighborList& list, Index k0, Index 
       const bool window = rows_are_storage && live_h == 0xff && o[kLanes - 1] - o[0] < kLanes;
       dxs[h] = _mm512_sub_pd(owner_values(x, vi, o[0], o[kLanes - 1], window), gather(vj, x));
       dys[h] = _mm512_sub_pd(owner_values(y, vi, o[0], o[kLanes - 1], window), gather(vj, y));
-      ris[h] = _mm512_maskz_loadu_pd(live_h, rad_i + k + kLanes * h);
+      ris[h] = owner_values(rad, vi, o[0], o[kLanes - 1], window);
       rjs[h] = _mm512_maskz_loadu_pd(live_h, rad_j + k + kLanes * h);
       const __m512d radsum = _mm512_add_pd(ris[h], rjs[h]);
       const __m512d rsq =
@@ -172,7 +172,7 @@ int select_contacts(const ParticleStore& s, NeighborList& list, Index k0, Index 
     const Index k = k0 + q;
     const Index i = owner[k], j = partner[k];
     const double dx = x[i] - x[j], dy = y[i] - y[j];
-    const double radsum = rad_i[k] + rad_j[k];
+    const double radsum = rad[i] + rad_j[k];
     const bool t = dx * dx + dy * dy < radsum * radsum;
     if (!t && was[k]) {
       hx[k] = 0.0;
@@ -185,7 +185,7 @@ int select_contacts(const ParticleStore& s, NeighborList& list, Index k0, Index 
     b.j[nc] = j;
     b.dx[nc] = dx;
     b.dy[nc] = dy;
-    b.ri[nc] = rad_i[k];
+    b.ri[nc] = rad[i];
     b.rj[nc] = rad_j[k];
     b.meff[nc] = meff[k];
     if constexpr (Friction) {
