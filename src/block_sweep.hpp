@@ -1,6 +1,7 @@
 #pragma once
 #include <omp.h>
 
+#include <algorithm>
 #include <atomic>
 #include <memory>
 
@@ -97,6 +98,26 @@ void sweep_run(int nblocks, BlockRun run, SweepMarks& marks, long epoch, Drift&&
     pair_block(last);
     finish(last, last + 1 < nblocks ? last + 2 : last + 1);
   }
+}
+
+/// The same step as sweep_run over all blocks on one thread, from the last block down to
+/// the first: the same tasks in an order with the same per-particle order of contributions
+/// (an even block's pairs before its odd neighbours'), so the same bits. Started from the end
+/// that a sweep upwards touched last, it finds those blocks still in cache.
+template <class Drift, class Pairs, class Finish>
+void sweep_down_serial(int nblocks, Drift&& drift, Pairs&& pairs, Finish&& finish) {
+  // Pairs of blocks (e, e + 1), e even, from the top down: block e + 1 is paired after its
+  // even neighbours e and e + 2, then finished with block e + 2 (both complete).
+  for (int e = (nblocks - 1) / 2 * 2; e >= 0; e -= 2) {
+    const int hi = std::min(e + 2, nblocks);
+    drift(e, hi);
+    pairs(e);
+    if (e + 1 < nblocks) {
+      pairs(e + 1);
+      finish(e + 1, std::min(e + 3, nblocks));
+    }
+  }
+  if (nblocks > 0) finish(0, 1);
 }
 
 }  // namespace silodem

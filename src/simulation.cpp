@@ -199,26 +199,31 @@ void Simulation::fused_sweep_team(bool pending, const WatchLines& lines,
   const auto particles = [&](int b0, int b1) {
     return std::pair<long, long>(list_.block_row_begin[b0], list_.block_row_begin[b1]);
   };
-  sweep_run(
-      nblocks, run, marks_, sweep_epoch_,
-      [&](int b0, int b1) {
-        const auto [lo, hi] = particles(b0, b1);
-        kick_drift_particles(store_, p.dt, g, lines, pending, lo, hi);
-      },
-      [&](int b) { block_pair_forces(store_, list_, p, b, true); },
-      [&](int b0, int b1) {
-        // Not a structured binding: clang 14 cannot capture one in the lambda below.
-        const std::pair<long, long> range = particles(b0, b1);
-        const long lo = range.first, hi = range.second;
-        // The blocks' wall and floor candidates (the lists are in storage order).
-        const auto within = [&](const std::vector<Index>& c) {
-          const auto first = std::lower_bound(c.begin(), c.end(), lo);
-          return std::span<const Index>(first, std::lower_bound(first, c.end(), hi));
-        };
-        flat_wall_forces_serial(store_, params_.scene, p, within(wall_candidates_),
-                                within(floor_candidates_), true);
-        next = merge_reports(next, predict_kick_drift(store_, p.dt, g, lines, lo, hi));
-      });
+  const auto drift = [&](int b0, int b1) {
+    const auto [lo, hi] = particles(b0, b1);
+    kick_drift_particles(store_, p.dt, g, lines, pending, lo, hi);
+  };
+  const auto pairs = [&](int b) { block_pair_forces(store_, list_, p, b, true); };
+  const auto finish = [&](int b0, int b1) {
+    // Not a structured binding: clang 14 cannot capture one in the lambda below.
+    const std::pair<long, long> range = particles(b0, b1);
+    const long lo = range.first, hi = range.second;
+    // The blocks' wall and floor candidates (the lists are in storage order).
+    const auto within = [&](const std::vector<Index>& c) {
+      const auto first = std::lower_bound(c.begin(), c.end(), lo);
+      return std::span<const Index>(first, std::lower_bound(first, c.end(), hi));
+    };
+    flat_wall_forces_serial(store_, params_.scene, p, within(wall_candidates_),
+                            within(floor_candidates_), true);
+    next = merge_reports(next, predict_kick_drift(store_, p.dt, g, lines, lo, hi));
+  };
+  // One thread sweeps upwards and downwards in turn, starting where the sweep before ended,
+  // on the blocks still in cache (the same bits either way). A team sweeps upwards only: a
+  // team's downward sweep was slower (bench/RESULTS.md).
+  if (omp_get_num_threads() == 1 && sweep_epoch_ % 2 == 1)
+    sweep_down_serial(nblocks, drift, pairs, finish);
+  else
+    sweep_run(nblocks, run, marks_, sweep_epoch_, drift, pairs, finish);
   // The sweep's own time, before the closing wait: what this thread's share cost it.
   balance_.record(t, run_work(list_, run),
                   std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());

@@ -3,7 +3,8 @@
 // order's sums: a block drifted before any pairs read it, an odd block's pairs after both
 // (even) neighbours', a block finished after both pair passes that write it. Many block
 // counts, team sizes (oversubscribed included) and splits into runs (even starts as the
-// step uses, odd starts and empty runs too), with uneven work per call to vary the timing.
+// step uses, odd starts and empty runs too), with uneven work per call to vary the timing;
+// the one-thread downward sweep (sweep_down_serial) for many block counts.
 #include "block_sweep.hpp"
 
 #include <gtest/gtest.h>
@@ -44,7 +45,9 @@ std::vector<BlockRun> runs_from(const std::vector<int>& cuts) {
   return runs;
 }
 
-void check_sweep(int nblocks, const std::vector<BlockRun>& runs, unsigned seed) {
+/// down: sweep_down_serial instead of sweep_run (one run, one thread).
+void check_sweep(int nblocks, const std::vector<BlockRun>& runs, unsigned seed,
+                 bool down = false) {
   const int nt = static_cast<int>(runs.size());
   CallLog drift(nblocks), pairs(nblocks), finish(nblocks);
   std::atomic<long> clock{0};
@@ -64,15 +67,17 @@ void check_sweep(int nblocks, const std::vector<BlockRun>& runs, unsigned seed) 
 #pragma omp parallel num_threads(nt)
     {
       const BlockRun run = runs[omp_get_thread_num()];
-      sweep_run(
-          nblocks, run, marks, epoch,
-          [&](int b0, int b1) {
-            for (int b = b0; b < b1; ++b) stamp(drift, b, [&] { busy(weight[b]); });
-          },
-          [&](int b) { stamp(pairs, b, [&] { busy(2 * weight[b]); }); },
-          [&](int b0, int b1) {
-            for (int b = b0; b < b1; ++b) stamp(finish, b, [&] { busy(weight[b] / 2); });
-          });
+      const auto drift_call = [&](int b0, int b1) {
+        for (int b = b0; b < b1; ++b) stamp(drift, b, [&] { busy(weight[b]); });
+      };
+      const auto pairs_call = [&](int b) { stamp(pairs, b, [&] { busy(2 * weight[b]); }); };
+      const auto finish_call = [&](int b0, int b1) {
+        for (int b = b0; b < b1; ++b) stamp(finish, b, [&] { busy(weight[b] / 2); });
+      };
+      if (down)
+        sweep_down_serial(nblocks, drift_call, pairs_call, finish_call);
+      else
+        sweep_run(nblocks, run, marks, epoch, drift_call, pairs_call, finish_call);
     }
     const std::string at = "nblocks " + std::to_string(nblocks) + " threads " + std::to_string(nt) +
                            " seed " + std::to_string(seed);
@@ -125,6 +130,11 @@ TEST(BlockSweep, AnySplitIntoRunsKeepsTheColourOrder) {
     std::sort(cuts.begin() + 1, cuts.end() - 1);
     check_sweep(nblocks, runs_from(cuts), static_cast<unsigned>(trial));
   }
+}
+
+TEST(BlockSweep, DownwardSerialSweepKeepsTheColourOrder) {
+  for (int nblocks = 1; nblocks <= 40; ++nblocks)
+    check_sweep(nblocks, {{0, nblocks}}, static_cast<unsigned>(nblocks), true);
 }
 
 }  // namespace
