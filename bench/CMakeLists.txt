@@ -10,3 +10,7 @@ target_compile_definitions(silodem_phase_bench PRIVATE SILODEM_SOURCE_DIR="${CMA
 
 add_executable(silodem_indexed_load_bench indexed_load_bench.cpp)
 target_link_libraries(silodem_indexed_load_bench PRIVATE benchmark::benchmark)
+
+add_executable(silodem_param_ab param_ab.cpp)
+target_link_libraries(silodem_param_ab PRIVATE silodem_core)
+target_compile_definitions(silodem_param_ab PRIVATE SILODEM_SOURCE_DIR="${CMAKE_SOURCE_DIR}")

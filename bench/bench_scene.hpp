@@ -1,6 +1,7 @@
 #pragma once
 // Benchmark scenes: the shared LAMMPS reference state, tiled side by side to reach any size.
 #include <map>
+#include <stdexcept>
 #include <string>
 
 #include "lammps_io.hpp"
@@ -19,21 +20,27 @@ inline std::string reference_data() {
 /// silo, such as the paper's 190 d wide one); its box gives the silo width.
 /// With analytic_floor, the frozen floor particles are dropped and the analytic floor (plane at
 /// the particles' top, y = 5.05, with the same orifice edges) takes their place.
+/// With x_max > 0 (one copy only), the silo is cut at x_max: the particles with x + R <= x_max
+/// stay, the right wall moves there and the orifices beyond it go (a narrower silo of the same
+/// packing, for the cost of the step against its size).
 inline Simulation tiled_reference(int copies, int block_w = 2, int block_h = 0,
                                   double skin = 0.2, bool analytic_floor = false,
-                                  double mu = 0.1, const std::string& data = reference_data()) {
+                                  double mu = 0.1, const std::string& data = reference_data(),
+                                  double x_max = 0.0) {
   static std::map<std::string, LammpsData> cache;
   auto it = cache.find(data);
   if (it == cache.end()) it = cache.emplace(data, read_lammps_data(data, 2)).first;
   const LammpsData& d = it->second;
   SimParams p;
   p.contact.mu = mu;
-  const double w = d.xhi - d.xlo;
+  const bool cut = x_max > 0.0;
+  if (cut && (copies != 1 || x_max > d.xhi - d.xlo))
+    throw std::invalid_argument("tiled_reference: x_max needs one copy and x_max <= the box width");
+  const double w = cut ? x_max : d.xhi - d.xlo;
   p.scene.width = w * copies;
-  for (int c = 0; c < copies; ++c) {
-    p.scene.orifices.push_back({25.0 + w * c, 4.0});
-    p.scene.orifices.push_back({65.0 + w * c, 8.0});
-  }
+  for (int c = 0; c < copies; ++c)
+    for (const Orifice& o : {Orifice{25.0, 4.0}, Orifice{65.0, 8.0}})
+      if (o.right() < w) p.scene.orifices.push_back({o.centre + w * c, o.width});
   p.domain = {d.xlo, d.xlo + w * copies, d.ylo, d.yhi};
   p.recirculation.enabled = false;
   p.neighbor.block_w = block_w;
@@ -51,6 +58,7 @@ inline Simulation tiled_reference(int copies, int block_w = 2, int block_h = 0,
   for (int c = 0; c < copies; ++c)
     for (auto a : d.atoms) {
       if (analytic_floor && a.frozen) continue;
+      if (cut && a.x + a.radius > x_max) continue;
       a.id += n * c;
       a.x += w * c;
       s.add(a);
