@@ -30,16 +30,30 @@ double bytes_per_particle(const silodem::Simulation& sim) {
          static_cast<double>(sim.store().size());
 }
 
-/// How much the set of touching list entries changes from one step to the next: flips of
-/// the touch flags, and the fraction of the pair pass's batches (512 entries of a block) and
-/// of 16-entry groups with at least one flip. Steps with a list rebuild are not compared.
+/// Which list entries touch at the store's positions (the force pass's test).
+std::vector<std::uint8_t> touching_entries(const silodem::Simulation& sim) {
+  const silodem::NeighborList& list = sim.list();
+  const silodem::ParticleStore& s = sim.store();
+  std::vector<std::uint8_t> t(list.num_pairs());
+  for (std::size_t k = 0; k < t.size(); ++k) {
+    const silodem::Index i = list.pair_owner[k], j = list.partner[k];
+    const double dx = s.x[i] - s.x[j], dy = s.y[i] - s.y[j], radsum = s.radius[i] + s.radius[j];
+    t[k] = dx * dx + dy * dy < radsum * radsum;
+  }
+  return t;
+}
+
+/// How much the set of touching list entries changes from one step to the next: entries
+/// that start or stop touching, and the fraction of the pair pass's batches (512 entries of
+/// a block) and of 16-entry groups with at least one. Steps with a list rebuild are not
+/// compared.
 class TouchChurn {
  public:
   void observe(const silodem::Simulation& sim) {
-    const silodem::NeighborList& list = sim.list();
-    if (sim.rebuilds() == rebuilds_ && list.touch.size() == last_.size()) compare(list);
+    std::vector<std::uint8_t> now = touching_entries(sim);
+    if (sim.rebuilds() == rebuilds_ && now.size() == last_.size()) compare(sim.list(), now);
     rebuilds_ = sim.rebuilds();
-    last_ = list.touch;
+    last_ = std::move(now);
   }
   void print() const {
     const auto frac = [](long a, long b) { return b ? static_cast<double>(a) / b : 0.0; };
@@ -50,7 +64,7 @@ class TouchChurn {
   }
 
  private:
-  void compare(const silodem::NeighborList& list) {
+  void compare(const silodem::NeighborList& list, const std::vector<std::uint8_t>& now) {
     ++steps_;
     const std::size_t nblocks = list.block_row_begin.size() - 1;
     for (std::size_t b = 0; b < nblocks; ++b) {
@@ -60,7 +74,7 @@ class TouchChurn {
       for (int u = 0; u < 2; ++u)
         for (long k = k0; k < k1; k += width[u]) {
           long flips = 0;
-          for (long e = k; e < std::min(k + width[u], k1); ++e) flips += list.touch[e] != last_[e];
+          for (long e = k; e < std::min(k + width[u], k1); ++e) flips += now[e] != last_[e];
           ++units_[u];
           changed_[u] += flips > 0;
           if (u == 0) flips_ += flips;

@@ -65,18 +65,15 @@ std::vector<Index> NeighborList::row_of_particle(std::size_t n) const {
   return rows;
 }
 
-void NeighborList::refresh_touch() {
-  touch.resize(partner.size());
-  for (std::size_t k = 0; k < partner.size(); ++k)
-    touch[k] = (hist_x[k] != 0.0 || hist_y[k] != 0.0) ? 1 : 0;
+void NeighborList::refresh_block_work() {
   // A touching entry costs about 3 times a listed one (selection ~2.4 ns, evaluation and
-  // scatter ~8 ns on the reference scene).
+  // scatter ~8 ns on the reference scene); an entry with a history touched.
   const std::size_t nblocks = block_row_begin.empty() ? 0 : block_row_begin.size() - 1;
   block_work.assign(nblocks, 0);
   for (std::size_t b = 0; b < nblocks; ++b) {
     const Index k0 = row_begin[block_row_begin[b]], k1 = row_begin[block_row_begin[b + 1]];
     long w = k1 - k0;
-    for (Index k = k0; k < k1; ++k) w += 3 * touch[k];
+    for (Index k = k0; k < k1; ++k) w += (hist_x[k] != 0.0 || hist_y[k] != 0.0) ? 3 : 0;
     block_work[b] = w;
   }
 }
@@ -91,7 +88,7 @@ std::size_t NeighborList::bytes() const {
   std::size_t colours = 0;
   for (const auto& c : colour_blocks) colours += b(c);
   return b(owner) + b(row_begin) + b(partner) + b(pair_owner) + b(meff) + b(radius_j) +
-         b(hist_x) + b(hist_y) + b(touch) + b(block_row_begin) + colours;
+         b(hist_x) + b(hist_y) + b(block_row_begin) + colours;
 }
 
 void NeighborList::build(const CellGrid& grid, const CellSort& cells, const ParticleStore& store,
@@ -148,7 +145,7 @@ void NeighborList::build(const CellGrid& grid, const CellSort& cells, const Part
       ++k;
     });
   }
-  refresh_touch();
+  refresh_block_work();
 }
 
 }  // namespace silodem

@@ -25,14 +25,13 @@ class NeighborList {
   // Radius of j, per entry: a contiguous load in the force pass instead of a gather (the
   // row owner's comes from its particle, which the pass loads through a window).
   std::vector<double> radius_j;
+  // Zero for every pair that did not touch when last evaluated.
   std::vector<double> hist_x, hist_y;
-  // 1 if the entry touched when last evaluated (0 guarantees a zero history).
-  std::vector<std::uint8_t> touch;
   std::vector<Index> block_row_begin;                          // rows of block b
   std::array<std::vector<int>, CellGrid::kNumColours> colour_blocks;  // non-empty blocks
   bool rows_in_storage_order = false;  // owner[r] == r for every row (store in cell order)
-  // Estimated cost of each block's pair pass (entries + 3 per touching entry, from the
-  // history at the last build or refresh): the threads' runs are balanced on it.
+  // Estimated cost of each block's pair pass (entries + 3 per entry with a history, at the
+  // last build or refresh): the threads' runs are balanced on it.
   std::vector<long> block_work;
 
   std::size_t num_rows() const { return owner.size(); }
@@ -47,9 +46,8 @@ class NeighborList {
   void build(const CellGrid& grid, const CellSort& cells, const ParticleStore& store, double skin,
              const NeighborList& old, std::span<const Index> old_index, bool parallel = true);
 
-  /// Sets touch from the history (after the history was filled in from outside), and the
-  /// block work estimates from it.
-  void refresh_touch();
+  /// Sets the block work estimates from the history (after it was filled in from outside).
+  void refresh_block_work();
   /// History of the pair (i, j) as seen from i, or {0, 0} when the pair is not listed.
   std::array<double, 2> history(Index i, Index j) const;
   /// Row of each storage index (-1 if none).

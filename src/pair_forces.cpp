@@ -64,9 +64,9 @@ void pad_batch(ContactBatch& b, int nc) {
   }
 }
 
-/// Select: flags the entries [k0, k1) that touch (touching exactly is no contact), zeroes
-/// the history of those that stopped touching, and compacts the touching ones into the
-/// batch. About half the listed pairs touch, so this is branch-free.
+/// Select: finds the entries [k0, k1) that touch (touching exactly is no contact), zeroes
+/// the history of those that do not, and compacts the touching ones into the batch. About
+/// half the listed pairs touch, so this is branch-free.
 template <bool Friction>
 int select_contacts(const ParticleStore& s, NeighborList& list, Index k0, Index k1,
                     ContactBatch& b) {
@@ -79,7 +79,6 @@ int select_contacts(const ParticleStore& s, NeighborList& list, Index k0, Index 
   const double* __restrict meff = list.meff.data();
   double* __restrict hx = list.hist_x.data();
   double* __restrict hy = list.hist_y.data();
-  std::uint8_t* __restrict was = list.touch.data();
   const int n = k1 - k0;
   int nc = 0;
 #if defined(__AVX512F__) && defined(__AVX512BW__) && defined(__AVX512VL__)
@@ -133,14 +132,24 @@ int select_contacts(const ParticleStore& s, NeighborList& list, Index k0, Index 
       t16 |= static_cast<__mmask16>(th) << (8 * h);
     }
     t16 &= live;
-    const __m128i was16 = _mm_maskz_loadu_epi8(live, was + k);
-    // Only a pair that touched last time can have a history to zero.
-    const __mmask16 stopped = _mm_cmpneq_epi8_mask(was16, _mm_setzero_si128()) & ~t16 & live;
+    // The histories of all 16 (a non-zero one marks a pair that touched last time; the
+    // touching ones are compacted below).
+    __m512d hxs[2], hys[2];
+    __mmask16 had = 0;
+    for (int h = 0; h < 2; ++h) {
+      const __mmask8 live_h = static_cast<__mmask8>(live >> (8 * h));
+      hxs[h] = _mm512_maskz_loadu_pd(live_h, hx + k + kLanes * h);
+      hys[h] = _mm512_maskz_loadu_pd(live_h, hy + k + kLanes * h);
+      const __mmask8 nz = _mm512_cmp_pd_mask(hxs[h], zero, _CMP_NEQ_UQ) |
+                          _mm512_cmp_pd_mask(hys[h], zero, _CMP_NEQ_UQ);
+      had |= static_cast<__mmask16>(nz) << (8 * h);
+    }
+    // Only a pair with a history can have one to zero.
+    const __mmask16 stopped = had & ~t16 & live;
     _mm512_mask_storeu_pd(hx + k, static_cast<__mmask8>(stopped), zero);
     _mm512_mask_storeu_pd(hy + k, static_cast<__mmask8>(stopped), zero);
     _mm512_mask_storeu_pd(hx + k + kLanes, static_cast<__mmask8>(stopped >> 8), zero);
     _mm512_mask_storeu_pd(hy + k + kLanes, static_cast<__mmask8>(stopped >> 8), zero);
-    _mm_mask_storeu_epi8(was + k, live, _mm_maskz_mov_epi8(t16, _mm_set1_epi8(1)));
     // One address per group (kStride): g++ would otherwise keep a pointer per array and run
     // out of registers.
     Index* const oi = b.k + nc;
@@ -161,8 +170,8 @@ int select_contacts(const ParticleStore& s, NeighborList& list, Index k0, Index 
       put(3, rjs[h]);
       put(4, _mm512_maskz_loadu_pd(t, meff + kh));
       if constexpr (Friction) {
-        put(5, _mm512_maskz_loadu_pd(t, hx + kh));
-        put(6, _mm512_maskz_loadu_pd(t, hy + kh));
+        put(5, hxs[h]);
+        put(6, hys[h]);
       }
       nc += __builtin_popcount(t);
     }
@@ -174,11 +183,10 @@ int select_contacts(const ParticleStore& s, NeighborList& list, Index k0, Index 
     const double dx = x[i] - x[j], dy = y[i] - y[j];
     const double radsum = rad[i] + rad_j[k];
     const bool t = dx * dx + dy * dy < radsum * radsum;
-    if (!t && was[k]) {
+    if (!t) {
       hx[k] = 0.0;
       hy[k] = 0.0;
     }
-    was[k] = t ? 1 : 0;
     // Written unconditionally, kept only if the entry touches (branch-free compaction).
     b.k[nc] = k;
     b.i[nc] = i;

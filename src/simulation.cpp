@@ -164,7 +164,7 @@ void Simulation::restore(Step step, const std::vector<std::array<ParticleId, 2>>
           "checkpoint is inconsistent: contact history for pair ({}, {}) has no listed pair", a,
           b));
   }
-  list_.refresh_touch();
+  list_.refresh_block_work();
 }
 
 bool Simulation::can_fuse() const {
