@@ -14,3 +14,6 @@ target_link_libraries(silodem_indexed_load_bench PRIVATE benchmark::benchmark)
 add_executable(silodem_param_ab param_ab.cpp)
 target_link_libraries(silodem_param_ab PRIVATE silodem_core)
 target_compile_definitions(silodem_param_ab PRIVATE SILODEM_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+
+add_executable(silodem_cache_latency_bench cache_latency_bench.cpp)
+target_link_libraries(silodem_cache_latency_bench PRIVATE benchmark::benchmark)
