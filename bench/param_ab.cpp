@@ -2,7 +2,8 @@
 // side by side, advanced in alternating chunks of steps (which goes first alternates too),
 // so that both see the same machine state; this VM's speed drifts by a quarter within
 // minutes, which separate processes cannot share. Prints the median and quartiles of the
-// per-round time ratios B/A and each side's ns per particle-step and per list entry.
+// per-round time ratios B/A and each side's ns per particle-step, per list entry and per
+// contact.
 //
 //   silodem_param_ab --a "skin=0.2" --b "skin=0.1,block_w=4" [--rounds 40] [--chunk 500]
 //
@@ -139,13 +140,18 @@ int main(int argc, char** argv) {
   for (int k = 0; k < 2; ++k) {
     const Simulation& s = *sim[k];
     const double n = static_cast<double>(s.store().size());
-    const double pairs = static_cast<double>(s.list().num_pairs());
-    // Pairs: the list at the end (it changes little between builds).
-    std::printf("%c: %s threads=%d particles=%.0f pairs=%.0f rebuilds=%lld "
-                "ns_per_particle_step=%.3f ns_per_pair_step=%.3f\n",
+    const NeighborList& list = s.list();
+    const double pairs = static_cast<double>(list.num_pairs());
+    // Contacts: the entries with a history (those that touched in the last force pass).
+    double contacts = 0;
+    for (std::size_t k = 0; k < list.num_pairs(); ++k)
+      contacts += (list.hist_x[k] != 0.0 || list.hist_y[k] != 0.0) ? 1 : 0;
+    // Pairs and contacts: the list at the end (they change little between builds).
+    std::printf("%c: %s threads=%d particles=%.0f pairs=%.0f contacts=%.0f rebuilds=%lld "
+                "ns_per_particle_step=%.3f ns_per_pair_step=%.3f ns_per_contact_step=%.3f\n",
                 k ? 'B' : 'A', k ? b_spec.c_str() : a_spec.c_str(), threads(k), n, pairs,
-                static_cast<long long>(s.rebuilds()), total[k] * 1e9 / (n * steps),
-                total[k] * 1e9 / (pairs * steps));
+                contacts, static_cast<long long>(s.rebuilds()), total[k] * 1e9 / (n * steps),
+                total[k] * 1e9 / (pairs * steps), total[k] * 1e9 / (contacts * steps));
   }
   return 0;
 }
