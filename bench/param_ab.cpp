@@ -15,7 +15,6 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
-#include <map>
 #include <optional>
 #include <sstream>
 #include <stdexcept>
@@ -144,8 +143,8 @@ int main(int argc, char** argv) {
     const double pairs = static_cast<double>(list.num_pairs());
     // Contacts: the entries with a history (those that touched in the last force pass).
     double contacts = 0;
-    for (std::size_t k = 0; k < list.num_pairs(); ++k)
-      contacts += (list.hist_x[k] != 0.0 || list.hist_y[k] != 0.0) ? 1 : 0;
+    for (std::size_t e = 0; e < list.num_pairs(); ++e)
+      contacts += (list.hist_x[e] != 0.0 || list.hist_y[e] != 0.0) ? 1 : 0;
     // Pairs and contacts: the list at the end (they change little between builds).
     std::printf("%c: %s threads=%d particles=%.0f pairs=%.0f contacts=%.0f rebuilds=%lld "
                 "ns_per_particle_step=%.3f ns_per_pair_step=%.3f ns_per_contact_step=%.3f\n",

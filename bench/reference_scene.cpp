@@ -32,14 +32,8 @@ double bytes_per_particle(const silodem::Simulation& sim) {
 
 /// Which list entries touch at the store's positions (the force pass's test).
 std::vector<std::uint8_t> touching_entries(const silodem::Simulation& sim) {
-  const silodem::NeighborList& list = sim.list();
-  const silodem::ParticleStore& s = sim.store();
-  std::vector<std::uint8_t> t(list.num_pairs());
-  for (std::size_t k = 0; k < t.size(); ++k) {
-    const silodem::Index i = list.pair_owner[k], j = list.partner[k];
-    const double dx = s.x[i] - s.x[j], dy = s.y[i] - s.y[j], radsum = s.radius[i] + s.radius[j];
-    t[k] = dx * dx + dy * dy < radsum * radsum;
-  }
+  std::vector<std::uint8_t> t(sim.list().num_pairs());
+  for (std::size_t k = 0; k < t.size(); ++k) t[k] = sim.list().touches(k, sim.store());
   return t;
 }
 

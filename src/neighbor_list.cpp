@@ -78,6 +78,13 @@ void NeighborList::refresh_block_work() {
   }
 }
 
+bool NeighborList::touches(std::size_t k, const ParticleStore& s) const {
+  const Index i = pair_owner[k], j = partner[k];
+  const double dx = s.x[i] - s.x[j], dy = s.y[i] - s.y[j];
+  const double radsum = s.radius[i] + radius_j[k];
+  return dx * dx + dy * dy < radsum * radsum;
+}
+
 std::array<double, 2> NeighborList::history(Index i, Index j) const {
   const auto rows = row_of_particle(owner.size());
   return lookup(*this, rows, i, j);

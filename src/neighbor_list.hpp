@@ -48,6 +48,9 @@ class NeighborList {
 
   /// Sets the block work estimates from the history (after it was filled in from outside).
   void refresh_block_work();
+  /// Whether entry k touches at the store's positions: the pair pass's test and arithmetic
+  /// (touching exactly is no contact).
+  bool touches(std::size_t k, const ParticleStore& s) const;
   /// History of the pair (i, j) as seen from i, or {0, 0} when the pair is not listed.
   std::array<double, 2> history(Index i, Index j) const;
   /// Row of each storage index (-1 if none).

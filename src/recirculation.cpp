@@ -15,12 +15,8 @@ namespace {
 std::vector<std::uint8_t> touching_something(const ParticleStore& s, const NeighborList& list,
                                              const SceneGeometry& scene) {
   std::vector<std::uint8_t> touching(s.size(), 0);
-  for (std::size_t k = 0; k < list.num_pairs(); ++k) {
-    const Index i = list.pair_owner[k], j = list.partner[k];
-    const double dx = s.x[i] - s.x[j], dy = s.y[i] - s.y[j];
-    const double radsum = s.radius[i] + s.radius[j];
-    if (dx * dx + dy * dy < radsum * radsum) touching[i] = touching[j] = 1;
-  }
+  for (std::size_t k = 0; k < list.num_pairs(); ++k)
+    if (list.touches(k, s)) touching[list.pair_owner[k]] = touching[list.partner[k]] = 1;
   if (scene.floor && scene.floor_model == FloorModel::kAnalytic)
     for (std::size_t i = 0; i < s.size(); ++i)
       if (!s.frozen[i] && touches_analytic_floor(scene, s.x[i], s.y[i], s.radius[i]))

@@ -122,6 +122,9 @@ void check_case(const Case& c) {
       const Pair pr = make_pair_of(s.id[i], s.id[j]);
       ++listed[pr];
       if (in_contact(s, i, j)) listed_contacts.insert(pr);
+      // The list's own test (the pair pass's arithmetic) agrees with the brute force's.
+      EXPECT_EQ(list.touches(static_cast<std::size_t>(k), s), in_contact(s, i, j))
+          << "entry " << k << ", ids " << s.id[i] << ", " << s.id[j];
     }
   }
   std::set<Pair> listed_set;
