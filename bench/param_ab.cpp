@@ -141,10 +141,9 @@ int main(int argc, char** argv) {
     const double n = static_cast<double>(s.store().size());
     const NeighborList& list = s.list();
     const double pairs = static_cast<double>(list.num_pairs());
-    // Contacts: the entries with a history (those that touched in the last force pass).
+    // Contacts: the entries that touched in the last force pass.
     double contacts = 0;
-    for (std::size_t e = 0; e < list.num_pairs(); ++e)
-      contacts += (list.hist_x[e] != 0.0 || list.hist_y[e] != 0.0) ? 1 : 0;
+    for (std::size_t e = 0; e < list.num_pairs(); ++e) contacts += list.has_history(e) ? 1 : 0;
     // Pairs and contacts: the list at the end (they change little between builds).
     std::printf("%c: %s threads=%d particles=%.0f pairs=%.0f contacts=%.0f rebuilds=%lld "
                 "ns_per_particle_step=%.3f ns_per_pair_step=%.3f ns_per_contact_step=%.3f\n",

@@ -67,13 +67,13 @@ std::vector<Index> NeighborList::row_of_particle(std::size_t n) const {
 
 void NeighborList::refresh_block_work() {
   // A touching entry costs about 3 times a listed one (selection ~2.4 ns, evaluation and
-  // scatter ~8 ns on the reference scene); an entry with a history touched.
+  // scatter ~8 ns on the reference scene).
   const std::size_t nblocks = block_row_begin.empty() ? 0 : block_row_begin.size() - 1;
   block_work.assign(nblocks, 0);
   for (std::size_t b = 0; b < nblocks; ++b) {
     const Index k0 = row_begin[block_row_begin[b]], k1 = row_begin[block_row_begin[b + 1]];
     long w = k1 - k0;
-    for (Index k = k0; k < k1; ++k) w += (hist_x[k] != 0.0 || hist_y[k] != 0.0) ? 3 : 0;
+    for (Index k = k0; k < k1; ++k) w += has_history(static_cast<std::size_t>(k)) ? 3 : 0;
     block_work[b] = w;
   }
 }

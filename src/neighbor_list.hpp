@@ -1,6 +1,5 @@
 #pragma once
 #include <array>
-#include <cstdint>
 #include <span>
 #include <vector>
 
@@ -48,6 +47,8 @@ class NeighborList {
 
   /// Sets the block work estimates from the history (after it was filled in from outside).
   void refresh_block_work();
+  /// Whether entry k has a history, i.e. touched when last evaluated.
+  bool has_history(std::size_t k) const { return hist_x[k] != 0.0 || hist_y[k] != 0.0; }
   /// Whether entry k touches at the store's positions: the pair pass's test and arithmetic
   /// (touching exactly is no contact).
   bool touches(std::size_t k, const ParticleStore& s) const;

@@ -5,7 +5,6 @@
 
 #include <algorithm>
 #include <cstddef>
-#include <cstdint>
 
 #include "team_loop.hpp"
 #include "thread_blocks.hpp"
@@ -113,8 +112,10 @@ int select_contacts(const ParticleStore& s, NeighborList& list, Index k0, Index 
     // Dead lanes read particle 0: valid, and masked out below.
     const __m512i vi16 = _mm512_maskz_loadu_epi32(live, owner + k);
     const __m512i vj16 = _mm512_maskz_loadu_epi32(live, partner + k);
-    __mmask16 t16 = 0;
-    __m512d dxs[2], dys[2], ris[2], rjs[2];
+    __mmask16 t16 = 0, had = 0;
+    // Per half: distances, radii and the histories (a non-zero one marks a pair that touched
+    // last time; the touching ones are compacted below).
+    __m512d dxs[2], dys[2], ris[2], rjs[2], hxs[2], hys[2];
     for (int h = 0; h < 2; ++h) {
       const __m256i vi = half(vi16, h);
       const __m256i vj = half(vj16, h);
@@ -130,20 +131,13 @@ int select_contacts(const ParticleStore& s, NeighborList& list, Index k0, Index 
           _mm512_add_pd(_mm512_mul_pd(dxs[h], dxs[h]), _mm512_mul_pd(dys[h], dys[h]));
       const __mmask8 th = _mm512_cmp_pd_mask(rsq, _mm512_mul_pd(radsum, radsum), _CMP_LT_OQ);
       t16 |= static_cast<__mmask16>(th) << (8 * h);
-    }
-    t16 &= live;
-    // The histories of all 16 (a non-zero one marks a pair that touched last time; the
-    // touching ones are compacted below).
-    __m512d hxs[2], hys[2];
-    __mmask16 had = 0;
-    for (int h = 0; h < 2; ++h) {
-      const __mmask8 live_h = static_cast<__mmask8>(live >> (8 * h));
       hxs[h] = _mm512_maskz_loadu_pd(live_h, hx + k + kLanes * h);
       hys[h] = _mm512_maskz_loadu_pd(live_h, hy + k + kLanes * h);
       const __mmask8 nz = _mm512_cmp_pd_mask(hxs[h], zero, _CMP_NEQ_UQ) |
                           _mm512_cmp_pd_mask(hys[h], zero, _CMP_NEQ_UQ);
       had |= static_cast<__mmask16>(nz) << (8 * h);
     }
+    t16 &= live;
     // Only a pair with a history can have one to zero.
     const __mmask16 stopped = had & ~t16 & live;
     _mm512_mask_storeu_pd(hx + k, static_cast<__mmask8>(stopped), zero);
