@@ -78,6 +78,39 @@ void NeighborList::refresh_block_work() {
   }
 }
 
+void NeighborList::refresh_partner_windows(std::size_t n) {
+  constexpr Index G = kWindowGroup, W = kWindow;
+  const std::size_t nblocks = block_row_begin.empty() ? 0 : block_row_begin.size() - 1;
+  block_window_begin.assign(nblocks + 1, 0);
+  for (std::size_t b = 0; b < nblocks; ++b) {
+    const Index k0 = row_begin[block_row_begin[b]], k1 = row_begin[block_row_begin[b + 1]];
+    // Whole pairs of groups: the pair pass reads both halves of its last 16 entries.
+    block_window_begin[b + 1] = block_window_begin[b] + 2 * ((k1 - k0 + 2 * G - 1) / (2 * G));
+  }
+  partner_windows.assign(static_cast<std::size_t>(block_window_begin[nblocks]), {-1, -1});
+  if (n < static_cast<std::size_t>(W)) return;
+  const auto last_start = static_cast<Index>(n) - W;
+  for (std::size_t b = 0; b < nblocks; ++b) {
+    const Index k0 = row_begin[block_row_begin[b]], k1 = row_begin[block_row_begin[b + 1]];
+    for (Index k = k0; k < k1; k += G) {
+      const Index e = std::min(k + G, k1);
+      Index lo = partner[k], hi = partner[k];
+      for (Index q = k; q < e; ++q) {
+        lo = std::min(lo, partner[q]);
+        hi = std::max(hi, partner[q]);
+      }
+      // Windows inside the store: [a, a + W) from the lowest, [c, c + W) up to the highest.
+      const Index a = std::min(lo, last_start), c = std::max<Index>(hi - (W - 1), 0);
+      bool fits = true;
+      for (Index q = k; q < e; ++q) {
+        const Index j = partner[q];
+        fits = fits && ((j >= a && j < a + W) || (j >= c && j < c + W));
+      }
+      if (fits) partner_windows[static_cast<std::size_t>(block_window_begin[b] + (k - k0) / G)] = {a, c};
+    }
+  }
+}
+
 bool NeighborList::touches(std::size_t k, const ParticleStore& s) const {
   const Index i = pair_owner[k], j = partner[k];
   const double dx = s.x[i] - s.x[j], dy = s.y[i] - s.y[j];
@@ -95,7 +128,8 @@ std::size_t NeighborList::bytes() const {
   std::size_t colours = 0;
   for (const auto& c : colour_blocks) colours += b(c);
   return b(owner) + b(row_begin) + b(partner) + b(pair_owner) + b(meff) + b(radius_j) +
-         b(hist_x) + b(hist_y) + b(block_row_begin) + colours;
+         b(hist_x) + b(hist_y) + b(partner_windows) + b(block_window_begin) + b(block_row_begin) +
+         colours;
 }
 
 void NeighborList::build(const CellGrid& grid, const CellSort& cells, const ParticleStore& store,
@@ -152,6 +186,7 @@ void NeighborList::build(const CellGrid& grid, const CellSort& cells, const Part
       ++k;
     });
   }
+  refresh_partner_windows(n);
   refresh_block_work();
 }
 

@@ -26,6 +26,13 @@ class NeighborList {
   std::vector<double> radius_j;
   // Zero for every pair that did not touch when last evaluated.
   std::vector<double> hist_x, hist_y;
+  // Per group of 8 entries of a block (groups counted from the block's first entry): the
+  // first particles of two windows of 8 consecutive storage indices that hold all 8
+  // partners, or -1 when they do not fit (the pair pass then gathers). Groups of block b
+  // start at block_window_begin[b], an even number of them per block (one past the last
+  // entry may be -1).
+  std::vector<std::array<Index, 2>> partner_windows;
+  std::vector<Index> block_window_begin;
   std::vector<Index> block_row_begin;                          // rows of block b
   std::array<std::vector<int>, CellGrid::kNumColours> colour_blocks;  // non-empty blocks
   bool rows_in_storage_order = false;  // owner[r] == r for every row (store in cell order)
@@ -45,6 +52,13 @@ class NeighborList {
   void build(const CellGrid& grid, const CellSort& cells, const ParticleStore& store, double skin,
              const NeighborList& old, std::span<const Index> old_index, bool parallel = true);
 
+  /// Entries per partner window group.
+  static constexpr int kWindowGroup = 8;
+  /// Particles per partner window (two of 8 hold the partners of 91 % of the groups of the
+  /// reference scene; two of 16, 99 %, but their extra loads cost more than the gathers saved).
+  static constexpr int kWindow = 8;
+  /// Sets partner_windows from the partners and blocks (n particles in the store).
+  void refresh_partner_windows(std::size_t n);
   /// Sets the block work estimates from the history (after it was filled in from outside).
   void refresh_block_work();
   /// Whether entry k has a history, i.e. touched when last evaluated.

@@ -4,6 +4,7 @@
 #include <omp.h>
 
 #include <algorithm>
+#include <array>
 #include <cstddef>
 
 #include "team_loop.hpp"
@@ -42,6 +43,8 @@ struct ContactBatch {
 constexpr std::ptrdiff_t kStride = kBatch + kPad;
 static_assert(offsetof(ContactBatch, j) - offsetof(ContactBatch, k) == 2 * kStride * sizeof(Index));
 static_assert(offsetof(ContactBatch, hy) - offsetof(ContactBatch, dx) == 6 * kStride * sizeof(double));
+static_assert(NeighborList::kWindowGroup == kLanes && NeighborList::kWindow == kLanes,
+              "a partner window group is one half of 16, its windows one vector each");
 
 thread_local ContactBatch t_batch;
 
@@ -68,7 +71,7 @@ void pad_batch(ContactBatch& b, int nc) {
 /// half the listed pairs touch, so this is branch-free.
 template <bool Friction>
 int select_contacts(const ParticleStore& s, NeighborList& list, Index k0, Index k1,
-                    ContactBatch& b) {
+                    [[maybe_unused]] const std::array<Index, 2>* windows, ContactBatch& b) {
   const double* __restrict x = s.x.data();
   const double* __restrict y = s.y.data();
   const double* __restrict rad = s.radius.data();
@@ -122,8 +125,24 @@ int select_contacts(const ParticleStore& s, NeighborList& list, Index k0, Index 
       const __mmask8 live_h = static_cast<__mmask8>(live >> (8 * h));
       const Index* o = owner + k + kLanes * h;
       const bool window = rows_are_storage && live_h == 0xff && o[kLanes - 1] - o[0] < kLanes;
-      dxs[h] = _mm512_sub_pd(owner_values(x, vi, o[0], o[kLanes - 1], window), gather(vj, x));
-      dys[h] = _mm512_sub_pd(owner_values(y, vi, o[0], o[kLanes - 1], window), gather(vj, y));
+      const std::array<Index, 2> pw = windows[q / kLanes + h];
+      __m512d xj, yj;
+      if (pw[0] >= 0) {
+        // Partners from their two windows: two loads and a permute per field.
+        // Lanes from the second window get bit 3, which picks the permute's second source.
+        const __m256i da = _mm256_sub_epi32(vj, _mm256_set1_epi32(pw[0]));
+        const __mmask8 in_b = _mm256_cmpge_epu32_mask(da, _mm256_set1_epi32(kLanes));
+        const __m256i sel =
+            _mm256_mask_sub_epi32(da, in_b, vj, _mm256_set1_epi32(pw[1] - kLanes));
+        const __m512i idx = _mm512_maskz_cvtepi32_epi64(0xff, sel);
+        xj = _mm512_permutex2var_pd(_mm512_loadu_pd(x + pw[0]), idx, _mm512_loadu_pd(x + pw[1]));
+        yj = _mm512_permutex2var_pd(_mm512_loadu_pd(y + pw[0]), idx, _mm512_loadu_pd(y + pw[1]));
+      } else {
+        xj = gather(vj, x);
+        yj = gather(vj, y);
+      }
+      dxs[h] = _mm512_sub_pd(owner_values(x, vi, o[0], o[kLanes - 1], window), xj);
+      dys[h] = _mm512_sub_pd(owner_values(y, vi, o[0], o[kLanes - 1], window), yj);
       ris[h] = owner_values(rad, vi, o[0], o[kLanes - 1], window);
       rjs[h] = _mm512_maskz_loadu_pd(live_h, rad_j + k + kLanes * h);
       const __m512d radsum = _mm512_add_pd(ris[h], rjs[h]);
@@ -240,19 +259,37 @@ void scatter_contacts(ParticleStore& s, NeighborList& list, int nc, const Contac
   double* __restrict tq = s.torque.data();
   double* __restrict hx = list.hist_x.data();
   double* __restrict hy = list.hist_y.data();
+  if (nc == 0) return;
+  // The row owner's sums in registers along its run of contacts (a row's partners are
+  // other particles, so no other write to it comes between): the same additions in the
+  // same order, without a store and reload per contact.
+  Index cur = b.i[0];
+  double ax = fx[cur], ay = fy[cur], at = tq[cur];
   for (int c = 0; c < nc; ++c) {
     const Index k = b.k[c], i = b.i[c], j = b.j[c];
-    fx[i] += b.fx[c];
-    fy[i] += b.fy[c];
+    if (i != cur) {
+      fx[cur] = ax;
+      fy[cur] = ay;
+      if constexpr (Friction) tq[cur] = at;
+      cur = i;
+      ax = fx[i];
+      ay = fy[i];
+      if constexpr (Friction) at = tq[i];
+    }
+    ax += b.fx[c];
+    ay += b.fy[c];
     fx[j] -= b.fx[c];
     fy[j] -= b.fy[c];
     if constexpr (Friction) {
       hx[k] = b.hx[c];
       hy[k] = b.hy[c];
-      tq[i] -= b.ti[c];
+      at -= b.ti[c];
       tq[j] -= b.tj[c];
     }
   }
+  fx[cur] = ax;
+  fy[cur] = ay;
+  if constexpr (Friction) tq[cur] = at;
 }
 
 template <bool UpdateHistory, bool Friction>
@@ -265,7 +302,10 @@ void block_pairs(ParticleStore& s, NeighborList& list, const HookeParams& p, int
   asm("" : "+r"(bp));
   ContactBatch& b = *bp;
   for (Index k = k0; k < k1; k += kBatch) {
-    const int nc = select_contacts<Friction>(s, list, k, std::min<Index>(k + kBatch, k1), b);
+    const auto* windows = list.partner_windows.data() + list.block_window_begin[blk] +
+                          (k - k0) / NeighborList::kWindowGroup;
+    const int nc =
+        select_contacts<Friction>(s, list, k, std::min<Index>(k + kBatch, k1), windows, b);
     evaluate_contacts<UpdateHistory, Friction>(s, p, nc, b);
     scatter_contacts<Friction>(s, list, nc, b);
   }

@@ -187,6 +187,38 @@ void check_case(const Case& c) {
     EXPECT_EQ(seen[b], list.block_row_begin[b + 1] > list.block_row_begin[b] ? 1 : 0)
         << "block " << b;
   EXPECT_EQ(pairs_covered, list.num_pairs()) << "some pairs are in no coloured block";
+
+  // Partner windows: a group's two windows lie in the store and hold all its partners; a
+  // group whose partners span fewer than kWindow storage indices always gets windows (else
+  // the pair pass would silently gather everything).
+  constexpr Index G = NeighborList::kWindowGroup, W = NeighborList::kWindow;
+  ASSERT_EQ(list.block_window_begin.size(), static_cast<std::size_t>(nb) + 1);
+  for (int b = 0; b < nb; ++b) {
+    const Index k0 = list.row_begin[list.block_row_begin[b]];
+    const Index k1 = list.row_begin[list.block_row_begin[b + 1]];
+    ASSERT_GE(list.block_window_begin[b + 1] - list.block_window_begin[b], (k1 - k0 + G - 1) / G)
+        << "block " << b << " has fewer window groups than groups of entries";
+    for (Index k = k0; k < k1; k += G) {
+      const auto [a, c] = list.partner_windows[static_cast<std::size_t>(
+          list.block_window_begin[b] + (k - k0) / G)];
+      const Index e = std::min(k + G, k1);
+      const Index lo = *std::min_element(&list.partner[k], &list.partner[e]);
+      const Index hi = *std::max_element(&list.partner[k], &list.partner[e]);
+      if (n >= static_cast<std::size_t>(W) && hi - lo < W) {
+        EXPECT_GE(a, 0) << "block " << b << " entry " << k << ": partners within " << W
+                        << " indices but no window";
+      }
+      if (a < 0) continue;
+      EXPECT_LE(a + W, static_cast<Index>(n));
+      EXPECT_GE(c, 0);
+      EXPECT_LE(c + W, static_cast<Index>(n));
+      for (Index q = k; q < e; ++q) {
+        const Index j = list.partner[q];
+        EXPECT_TRUE((j >= a && j < a + W) || (j >= c && j < c + W))
+            << "entry " << q << ": partner " << j << " outside windows " << a << ", " << c;
+      }
+    }
+  }
 }
 
 TEST(NeighborList, MatchesBruteForceAndColouringIsValid) {
