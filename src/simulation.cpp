@@ -5,6 +5,7 @@
 #include <cmath>
 #include <numeric>
 #include <stdexcept>
+#include <utility>
 
 #include <omp.h>
 
@@ -50,7 +51,10 @@ void Simulation::rebuild_from(std::span<const Index> prior_index) {
             "reduce contact.dt or check the contact parameters",
             step_, store_.id[i], store_.x[i], store_.y[i]));
   }
-  std::swap(list_, old_list_);
+  // The old list only carries the history over; the new one is allocated at its own size
+  // (reusing the old list's arrays let them grow to twice their size, and keeping both held
+  // twice the list's memory between builds).
+  const NeighborList old_list = std::exchange(list_, NeighborList{});
   std::vector<Index> old_index(store_.size());
   if (params_.neighbor.resort != ResortPolicy::kNever) {
     // Re-sort: storage order becomes cell order, the identity for the list build.
@@ -63,7 +67,7 @@ void Simulation::rebuild_from(std::span<const Index> prior_index) {
   // Indices the particles had when the old list was built (before a removal, say).
   if (!prior_index.empty())
     for (Index& o : old_index) o = prior_index[o];
-  list_.build(grid_, cells_, store_, params_.neighbor.skin, old_list_, old_index, parallel_step());
+  list_.build(grid_, cells_, store_, params_.neighbor.skin, old_list, old_index, parallel_step());
   store_.x_build = store_.x;
   store_.y_build = store_.y;
   collect_flat_wall_candidates();

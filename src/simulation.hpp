@@ -163,7 +163,7 @@ class Simulation {
   mutable bool kick_pending_ = false;
   CellGrid grid_;
   CellSort cells_;
-  NeighborList list_, old_list_;
+  NeighborList list_;
   Recirculator recirculator_;
   Step step_ = 0;
   std::int64_t rebuilds_ = 0;
