@@ -78,7 +78,7 @@ void NeighborList::refresh_block_work() {
   }
 }
 
-void NeighborList::refresh_partner_windows(std::size_t n) {
+void NeighborList::refresh_partner_windows(std::size_t n, bool parallel) {
   constexpr Index G = kWindowGroup, W = kWindow;
   const std::size_t nblocks = block_row_begin.empty() ? 0 : block_row_begin.size() - 1;
   block_window_begin.assign(nblocks + 1, 0);
@@ -90,6 +90,8 @@ void NeighborList::refresh_partner_windows(std::size_t n) {
   partner_windows.assign(static_cast<std::size_t>(block_window_begin[nblocks]), {-1, -1});
   if (n < static_cast<std::size_t>(W)) return;
   const auto last_start = static_cast<Index>(n) - W;
+  // Blocks own disjoint runs of groups.
+#pragma omp parallel for schedule(dynamic, 1) if (parallel)
   for (std::size_t b = 0; b < nblocks; ++b) {
     const Index k0 = row_begin[block_row_begin[b]], k1 = row_begin[block_row_begin[b + 1]];
     for (Index k = k0; k < k1; k += G) {
@@ -186,7 +188,7 @@ void NeighborList::build(const CellGrid& grid, const CellSort& cells, const Part
       ++k;
     });
   }
-  refresh_partner_windows(n);
+  refresh_partner_windows(n, parallel);
   refresh_block_work();
 }
 

@@ -29,8 +29,8 @@ class NeighborList {
   // Per group of 8 entries of a block (groups counted from the block's first entry): the
   // first particles of two windows of 8 consecutive storage indices that hold all 8
   // partners, or -1 when they do not fit (the pair pass then gathers). Groups of block b
-  // start at block_window_begin[b], an even number of them per block (one past the last
-  // entry may be -1).
+  // start at block_window_begin[b]; each block has an even number of them (the pair pass
+  // takes 16 entries at a time), so its last one may stand for no entries (-1).
   std::vector<std::array<Index, 2>> partner_windows;
   std::vector<Index> block_window_begin;
   std::vector<Index> block_row_begin;                          // rows of block b
@@ -57,8 +57,9 @@ class NeighborList {
   /// Particles per partner window (two of 8 hold the partners of 91 % of the groups of the
   /// reference scene; two of 16, 99 %, but their extra loads cost more than the gathers saved).
   static constexpr int kWindow = 8;
-  /// Sets partner_windows from the partners and blocks (n particles in the store).
-  void refresh_partner_windows(std::size_t n);
+  /// Sets partner_windows from the partners and blocks (n particles in the store);
+  /// `parallel` as for build.
+  void refresh_partner_windows(std::size_t n, bool parallel = true);
   /// Sets the block work estimates from the history (after it was filled in from outside).
   void refresh_block_work();
   /// Whether entry k has a history, i.e. touched when last evaluated.
