@@ -78,7 +78,7 @@ void NeighborList::refresh_block_work() {
   }
 }
 
-void NeighborList::refresh_partner_windows(std::size_t n, bool parallel) {
+void NeighborList::refresh_group_windows(std::size_t n, bool parallel) {
   constexpr Index G = kWindowGroup, W = kWindow;
   const std::size_t nblocks = block_row_begin.empty() ? 0 : block_row_begin.size() - 1;
   block_window_begin.assign(nblocks + 1, 0);
@@ -87,7 +87,7 @@ void NeighborList::refresh_partner_windows(std::size_t n, bool parallel) {
     // Whole pairs of groups: the pair pass reads both halves of its last 16 entries.
     block_window_begin[b + 1] = block_window_begin[b] + 2 * ((k1 - k0 + 2 * G - 1) / (2 * G));
   }
-  partner_windows.assign(static_cast<std::size_t>(block_window_begin[nblocks]), {-1, -1});
+  group_windows.assign(static_cast<std::size_t>(block_window_begin[nblocks]), {-1, -1, -1});
   if (n < static_cast<std::size_t>(W)) return;
   const auto last_start = static_cast<Index>(n) - W;
   // Blocks own disjoint runs of groups.
@@ -108,7 +108,12 @@ void NeighborList::refresh_partner_windows(std::size_t n, bool parallel) {
         const Index j = partner[q];
         fits = fits && ((j >= a && j < a + W) || (j >= c && j < c + W));
       }
-      if (fits) partner_windows[static_cast<std::size_t>(block_window_begin[b] + (k - k0) / G)] = {a, c};
+      auto& g = group_windows[static_cast<std::size_t>(block_window_begin[b] + (k - k0) / G)];
+      if (fits) g[0] = a, g[1] = c;
+      // The owners' window: a full group whose owners span fewer than W storage indices
+      // (rows in storage order make them consecutive particles).
+      const auto [olo, ohi] = std::minmax_element(&pair_owner[k], &pair_owner[e]);
+      if (e - k == G && *ohi - *olo < W) g[2] = std::min(*olo, last_start);
     }
   }
 }
@@ -130,7 +135,7 @@ std::size_t NeighborList::bytes() const {
   std::size_t colours = 0;
   for (const auto& c : colour_blocks) colours += b(c);
   return b(owner) + b(row_begin) + b(partner) + b(pair_owner) + b(meff) + b(radius_j) +
-         b(hist_x) + b(hist_y) + b(partner_windows) + b(block_window_begin) + b(block_row_begin) +
+         b(hist_x) + b(hist_y) + b(group_windows) + b(block_window_begin) + b(block_row_begin) +
          colours;
 }
 
@@ -188,7 +193,7 @@ void NeighborList::build(const CellGrid& grid, const CellSort& cells, const Part
       ++k;
     });
   }
-  refresh_partner_windows(n, parallel);
+  refresh_group_windows(n, parallel);
   refresh_block_work();
 }
 

@@ -26,12 +26,14 @@ class NeighborList {
   std::vector<double> radius_j;
   // Zero for every pair that did not touch when last evaluated.
   std::vector<double> hist_x, hist_y;
-  // Per group of 8 entries of a block (groups counted from the block's first entry): the
-  // first particles of two windows of 8 consecutive storage indices that hold all 8
-  // partners, or -1 when they do not fit (the pair pass then gathers). Groups of block b
-  // start at block_window_begin[b]; each block has an even number of them (the pair pass
-  // takes 16 entries at a time), so its last one may stand for no entries (-1).
-  std::vector<std::array<Index, 2>> partner_windows;
+  // Per group of 8 entries of a block (groups counted from the block's first entry), found
+  // at each build: the first particles of two windows of 8 consecutive storage indices that
+  // hold all 8 partners, and of one that holds all 8 row owners; -1 where they do not fit
+  // (the pair pass then gathers). Groups of block b start at block_window_begin[b]; each
+  // block has an even number of them (the pair pass takes 16 entries at a time), so its last
+  // one may stand for no entries (all -1).
+  using GroupWindows = std::array<Index, 3>;  // partners' first and second window, owners'
+  std::vector<GroupWindows> group_windows;
   std::vector<Index> block_window_begin;
   std::vector<Index> block_row_begin;                          // rows of block b
   std::array<std::vector<int>, CellGrid::kNumColours> colour_blocks;  // non-empty blocks
@@ -52,14 +54,14 @@ class NeighborList {
   void build(const CellGrid& grid, const CellSort& cells, const ParticleStore& store, double skin,
              const NeighborList& old, std::span<const Index> old_index, bool parallel = true);
 
-  /// Entries per partner window group.
+  /// Entries per window group.
   static constexpr int kWindowGroup = 8;
   /// Particles per partner window (two of 8 hold the partners of 91 % of the groups of the
   /// reference scene; two of 16, 99 %, but their extra loads cost more than the gathers saved).
   static constexpr int kWindow = 8;
-  /// Sets partner_windows from the partners and blocks (n particles in the store);
+  /// Sets group_windows from the partners, owners and blocks (n particles in the store);
   /// `parallel` as for build.
-  void refresh_partner_windows(std::size_t n, bool parallel = true);
+  void refresh_group_windows(std::size_t n, bool parallel = true);
   /// Sets the block work estimates from the history (after it was filled in from outside).
   void refresh_block_work();
   /// Whether entry k has a history, i.e. touched when last evaluated.

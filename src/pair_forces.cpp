@@ -14,6 +14,8 @@ namespace silodem {
 
 namespace {
 
+using GroupWindows = NeighborList::GroupWindows;
+
 /// Entries handled per batch (about one block column of the reference scene): measured best
 /// among 128, 256, 384 and 512 (bench/RESULTS.md), although the scratch arrays exceed L1.
 constexpr int kBatch = 512;
@@ -71,7 +73,7 @@ void pad_batch(ContactBatch& b, int nc) {
 /// half the listed pairs touch, so this is branch-free.
 template <bool Friction>
 int select_contacts(const ParticleStore& s, NeighborList& list, Index k0, Index k1,
-                    [[maybe_unused]] const std::array<Index, 2>* windows, ContactBatch& b) {
+                    [[maybe_unused]] const GroupWindows* windows, ContactBatch& b) {
   const double* __restrict x = s.x.data();
   const double* __restrict y = s.y.data();
   const double* __restrict rad = s.radius.data();
@@ -96,16 +98,13 @@ int select_contacts(const ParticleStore& s, NeighborList& list, Index k0, Index 
                   : _mm512_maskz_extracti64x4_epi64(0xf, v, 1);
   };
   // Entries are grouped by row and, after a re-sort, row r is particle r: the owners of 8
-  // entries are then often fewer than 8 consecutive particles, and one load and a permute
-  // replace a gather.
-  const bool rows_are_storage = list.rows_in_storage_order;
-  const auto owner_values = [&](const double* base, __m256i vi, Index first, Index last,
-                                bool window) {
-    if (!window) return gather(vi, base);
-    const __mmask8 span = static_cast<__mmask8>((2u << (last - first)) - 1);
+  // entries are then often fewer than 8 consecutive particles (the list build found where),
+  // and one load and a permute replace a gather.
+  const auto owner_values = [&](const double* base, __m256i vi, Index first) {
+    if (first < 0) return gather(vi, base);
     const __m512i rel =
         _mm512_maskz_cvtepi32_epi64(0xff, _mm256_sub_epi32(vi, _mm256_set1_epi32(first)));
-    return _mm512_maskz_permutexvar_pd(0xff, rel, _mm512_maskz_loadu_pd(span, base + first));
+    return _mm512_maskz_permutexvar_pd(0xff, rel, _mm512_loadu_pd(base + first));
   };
   // Two groups of 8 per iteration: the indices are compacted 16 at a time.
   for (int q = 0; q < n; q += 2 * kLanes) {
@@ -123,9 +122,7 @@ int select_contacts(const ParticleStore& s, NeighborList& list, Index k0, Index 
       const __m256i vi = half(vi16, h);
       const __m256i vj = half(vj16, h);
       const __mmask8 live_h = static_cast<__mmask8>(live >> (8 * h));
-      const Index* o = owner + k + kLanes * h;
-      const bool window = rows_are_storage && live_h == 0xff && o[kLanes - 1] - o[0] < kLanes;
-      const std::array<Index, 2> pw = windows[q / kLanes + h];
+      const GroupWindows pw = windows[q / kLanes + h];
       __m512d xj, yj;
       if (pw[0] >= 0) {
         // Partners from their two windows: two loads and a permute per field.
@@ -141,9 +138,9 @@ int select_contacts(const ParticleStore& s, NeighborList& list, Index k0, Index 
         xj = gather(vj, x);
         yj = gather(vj, y);
       }
-      dxs[h] = _mm512_sub_pd(owner_values(x, vi, o[0], o[kLanes - 1], window), xj);
-      dys[h] = _mm512_sub_pd(owner_values(y, vi, o[0], o[kLanes - 1], window), yj);
-      ris[h] = owner_values(rad, vi, o[0], o[kLanes - 1], window);
+      dxs[h] = _mm512_sub_pd(owner_values(x, vi, pw[2]), xj);
+      dys[h] = _mm512_sub_pd(owner_values(y, vi, pw[2]), yj);
+      ris[h] = owner_values(rad, vi, pw[2]);
       rjs[h] = _mm512_maskz_loadu_pd(live_h, rad_j + k + kLanes * h);
       const __m512d radsum = _mm512_add_pd(ris[h], rjs[h]);
       const __m512d rsq =
@@ -302,7 +299,7 @@ void block_pairs(ParticleStore& s, NeighborList& list, const HookeParams& p, int
   asm("" : "+r"(bp));
   ContactBatch& b = *bp;
   for (Index k = k0; k < k1; k += kBatch) {
-    const auto* windows = list.partner_windows.data() + list.block_window_begin[blk] +
+    const auto* windows = list.group_windows.data() + list.block_window_begin[blk] +
                           (k - k0) / NeighborList::kWindowGroup;
     const int nc =
         select_contacts<Friction>(s, list, k, std::min<Index>(k + kBatch, k1), windows, b);

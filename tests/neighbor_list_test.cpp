@@ -188,9 +188,9 @@ void check_case(const Case& c) {
         << "block " << b;
   EXPECT_EQ(pairs_covered, list.num_pairs()) << "some pairs are in no coloured block";
 
-  // Partner windows: a group's two windows lie in the store and hold all its partners; a
-  // group whose partners span fewer than kWindow storage indices always gets windows (else
-  // the pair pass would silently gather everything).
+  // Windows: a group's two partner windows and its owners' window lie in the store and hold
+  // all its partners and owners; a group whose partners (owners) span fewer than kWindow
+  // storage indices always gets windows (else the pair pass would silently gather them).
   constexpr Index G = NeighborList::kWindowGroup, W = NeighborList::kWindow;
   ASSERT_EQ(list.block_window_begin.size(), static_cast<std::size_t>(nb) + 1);
   for (int b = 0; b < nb; ++b) {
@@ -199,9 +199,23 @@ void check_case(const Case& c) {
     ASSERT_GE(list.block_window_begin[b + 1] - list.block_window_begin[b], (k1 - k0 + G - 1) / G)
         << "block " << b << " has fewer window groups than groups of entries";
     for (Index k = k0; k < k1; k += G) {
-      const auto [a, c] = list.partner_windows[static_cast<std::size_t>(
+      const auto [a, c, o] = list.group_windows[static_cast<std::size_t>(
           list.block_window_begin[b] + (k - k0) / G)];
       const Index e = std::min(k + G, k1);
+      // The owners' window: every owner of a full group inside it, or -1.
+      const Index olo = *std::min_element(&list.pair_owner[k], &list.pair_owner[e]);
+      const Index ohi = *std::max_element(&list.pair_owner[k], &list.pair_owner[e]);
+      if (n >= static_cast<std::size_t>(W) && e - k == G && ohi - olo < W) {
+        EXPECT_GE(o, 0) << "block " << b << " entry " << k << ": owners within " << W
+                        << " indices but no window";
+      }
+      if (o >= 0) {
+        EXPECT_EQ(e - k, G) << "a partial group has an owners' window";
+        EXPECT_LE(o + W, static_cast<Index>(n));
+        for (Index q = k; q < e; ++q)
+          EXPECT_TRUE(list.pair_owner[q] >= o && list.pair_owner[q] < o + W)
+              << "entry " << q << ": owner " << list.pair_owner[q] << " outside window " << o;
+      }
       const Index lo = *std::min_element(&list.partner[k], &list.partner[e]);
       const Index hi = *std::max_element(&list.partner[k], &list.partner[e]);
       if (n >= static_cast<std::size_t>(W) && hi - lo < W) {
