@@ -15,6 +15,7 @@
 
 namespace {
 
+#if defined(__AVX512F__)
 constexpr int kParticles = 8192;
 constexpr int kIndices = 1 << 16;
 
@@ -31,7 +32,6 @@ void per_group(benchmark::State& state) {
       benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
 }
 
-#if defined(__AVX512F__)
 /// Fields separate arrays of kParticles each; one gather per field and group.
 void BM_Gather(benchmark::State& state) {
   const int fields = static_cast<int>(state.range(0));
