@@ -56,7 +56,7 @@ class NeighborList {
 
   /// Entries per window group.
   static constexpr int kWindowGroup = 8;
-  /// Particles per partner window (two of 8 hold the partners of 91 % of the groups of the
+  /// Particles per window (two of 8 hold the partners of 91 % of the groups of the
   /// reference scene; two of 16, 99 %, but their extra loads cost more than the gathers saved).
   static constexpr int kWindow = 8;
   /// Sets group_windows from the partners, owners and blocks (n particles in the store);
