@@ -96,13 +96,9 @@ void NeighborList::refresh_group_windows(std::size_t n, bool parallel) {
     const Index k0 = row_begin[block_row_begin[b]], k1 = row_begin[block_row_begin[b + 1]];
     for (Index k = k0; k < k1; k += G) {
       const Index e = std::min(k + G, k1);
-      Index lo = partner[k], hi = partner[k];
-      for (Index q = k; q < e; ++q) {
-        lo = std::min(lo, partner[q]);
-        hi = std::max(hi, partner[q]);
-      }
+      const auto [lo, hi] = std::minmax_element(&partner[k], &partner[e]);
       // Windows inside the store: [a, a + W) from the lowest, [c, c + W) up to the highest.
-      const Index a = std::min(lo, last_start), c = std::max<Index>(hi - (W - 1), 0);
+      const Index a = std::min(*lo, last_start), c = std::max<Index>(*hi - (W - 1), 0);
       bool fits = true;
       for (Index q = k; q < e; ++q) {
         const Index j = partner[q];

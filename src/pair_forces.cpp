@@ -46,7 +46,7 @@ constexpr std::ptrdiff_t kStride = kBatch + kPad;
 static_assert(offsetof(ContactBatch, j) - offsetof(ContactBatch, k) == 2 * kStride * sizeof(Index));
 static_assert(offsetof(ContactBatch, hy) - offsetof(ContactBatch, dx) == 6 * kStride * sizeof(double));
 static_assert(NeighborList::kWindowGroup == kLanes && NeighborList::kWindow == kLanes,
-              "a partner window group is one half of 16, its windows one vector each");
+              "a window group is one half of 16, its windows one vector each");
 
 thread_local ContactBatch t_batch;
 
@@ -261,7 +261,7 @@ void scatter_contacts(ParticleStore& s, NeighborList& list, int nc, const Contac
   // other particles, so no other write to it comes between): the same additions in the
   // same order, without a store and reload per contact.
   Index cur = b.i[0];
-  double ax = fx[cur], ay = fy[cur], at = tq[cur];
+  double ax = fx[cur], ay = fy[cur], at = Friction ? tq[cur] : 0.0;
   for (int c = 0; c < nc; ++c) {
     const Index k = b.k[c], i = b.i[c], j = b.j[c];
     if (i != cur) {
