@@ -22,11 +22,12 @@ inline std::string reference_data() {
 /// the particles' top, y = 5.05, with the same orifice edges) takes their place.
 /// With x_max > 0 (one copy only), the silo is cut at x_max: the particles with x + R <= x_max
 /// stay, the right wall moves there and the orifices beyond it go (a narrower silo of the same
-/// packing, for the cost of the step against its size).
+/// packing, for the cost of the step against its size). near_skin: NeighborParams::near_skin.
 inline Simulation tiled_reference(int copies, int block_w = 2, int block_h = 0,
                                   double skin = 0.2, bool analytic_floor = false,
                                   double mu = 0.1, const std::string& data = reference_data(),
-                                  double x_max = 0.0) {
+                                  double x_max = 0.0,
+                                  double near_skin = NeighborParams{}.near_skin) {
   static std::map<std::string, LammpsData> cache;
   auto it = cache.find(data);
   if (it == cache.end()) it = cache.emplace(data, read_lammps_data(data, 2)).first;
@@ -46,6 +47,7 @@ inline Simulation tiled_reference(int copies, int block_w = 2, int block_h = 0,
   p.neighbor.block_w = block_w;
   p.neighbor.block_h = block_h;
   p.neighbor.skin = skin;
+  p.neighbor.near_skin = near_skin;
   if (analytic_floor) {
     p.scene.floor_model = FloorModel::kAnalytic;
     // The frozen row leaves the particles at |x - c| <= D/2 out: its opening runs from the

@@ -7,7 +7,7 @@
 //
 //   silodem_param_ab --a "skin=0.2" --b "skin=0.1,block_w=4" [--rounds 40] [--chunk 500]
 //
-// Keys of a side: skin (d), block_w (cells), threads, floor (particles|analytic), mu,
+// Keys of a side: skin (d), near_skin (d), block_w (cells), threads, floor (particles|analytic), mu,
 // x_max (cut the silo at x_max d: bench_scene.hpp), data (a settled LAMMPS data file).
 #include <omp.h>
 
@@ -26,7 +26,7 @@
 namespace {
 
 struct Side {
-  double skin = 0.2, mu = 0.1, x_max = 0.0;
+  double skin = 0.2, mu = 0.1, x_max = 0.0, near_skin = silodem::NeighborParams{}.near_skin;
   int block_w = 2, threads = 0;  // threads 0: OMP_NUM_THREADS
   std::string floor = "particles", data = silodem::bench::reference_data();
 };
@@ -63,6 +63,7 @@ Side parse_side(const std::string& name, const std::string& spec) {
       return static_cast<int>(x);
     };
     if (key == "skin") s.skin = number(name, key, v);
+    else if (key == "near_skin") s.near_skin = number(name, key, v);
     else if (key == "mu") s.mu = number(name, key, v);
     else if (key == "x_max") s.x_max = number(name, key, v);
     else if (key == "block_w") s.block_w = positive_int();
@@ -75,10 +76,12 @@ Side parse_side(const std::string& name, const std::string& spec) {
       s.floor = v;
     } else {
       throw std::invalid_argument("--" + name + ": unknown key '" + key +
-                                  "' (allowed: skin, block_w, threads, floor, mu, x_max, data)");
+                                  "' (allowed: skin, near_skin, block_w, threads, floor, mu, x_max, data)");
     }
   }
   if (s.skin <= 0) throw std::invalid_argument("--" + name + ": skin must be > 0");
+  if (!(s.near_skin >= 0 && s.near_skin <= s.skin))
+    throw std::invalid_argument("--" + name + ": near_skin must be from 0 to skin");
   if (s.mu < 0) throw std::invalid_argument("--" + name + ": mu must be >= 0");
   return s;
 }
@@ -107,7 +110,7 @@ int main(int argc, char** argv) {
     for (int k = 0; k < 2; ++k) {
       const Side& s = side[k];
       sim[k].emplace(bench::tiled_reference(1, s.block_w, 0, s.skin, s.floor == "analytic", s.mu,
-                                            s.data, s.x_max));
+                                            s.data, s.x_max, s.near_skin));
     }
   } catch (const std::exception& e) {
     std::fprintf(stderr, "silodem_param_ab: %s\n", e.what());

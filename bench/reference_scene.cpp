@@ -24,9 +24,10 @@ double cpu_seconds() {
   return static_cast<double>(u.ru_utime.tv_sec) + 1e-6 * static_cast<double>(u.ru_utime.tv_usec);
 }
 
-/// Bytes held by the store and the neighbour list (capacities), per particle.
+/// Bytes held by the store, the near list and the Verlet list (capacities), per particle.
 double bytes_per_particle(const silodem::Simulation& sim) {
-  return static_cast<double>(sim.store().bytes() + sim.list().bytes()) /
+  return static_cast<double>(sim.store().bytes() + sim.list().bytes() +
+                             sim.candidates().bytes()) /
          static_cast<double>(sim.store().size());
 }
 
@@ -91,6 +92,10 @@ int main(int argc, char** argv) {
   app.add_option("--steps", steps, "time steps");
   app.add_option("--copies", copies, "reference silos side by side (1: the LAMMPS scene)");
   app.add_option("--skin", skin, "neighbour skin (d)");
+  double near_skin = NeighborParams{}.near_skin;
+  app.add_option("--near-skin", near_skin,
+                 "near skin (d): the pair pass tests the entries this close to touching (0: all)")
+      ->check(CLI::NonNegativeNumber);
   app.add_option("--block-w", block_w, "cells per block along x");
   app.add_option("--block-h", block_h, "cells per block along y (0: full height)");
   std::string floor = "particles";
@@ -110,7 +115,8 @@ int main(int argc, char** argv) {
   CLI11_PARSE(app, argc, argv);
 
   Simulation sim =
-      bench::tiled_reference(copies, block_w, block_h, skin, floor == "analytic", mu, data);
+      bench::tiled_reference(copies, block_w, block_h, skin, floor == "analytic", mu, data, 0.0,
+                             near_skin);
   const double n = static_cast<double>(sim.store().size());
   const double c0 = cpu_seconds();
   const auto t0 = std::chrono::steady_clock::now();
@@ -131,13 +137,14 @@ int main(int argc, char** argv) {
       "silodem floor=%s mu=%g threads=%d particles=%.0f steps=%ld loop_time=%.4f s "
       "ns_per_particle_step=%.3f "
       "steps_per_s=%.1f cpu_ns_per_particle_step=%.3f bytes_per_particle=%.1f "
-      "max_rss_bytes_per_particle=%.1f rebuilds=%lld fused_steps=%lld pairs=%zu hash=%s\n",
+      "max_rss_bytes_per_particle=%.1f rebuilds=%lld refilters=%lld fused_steps=%lld "
+      "pairs=%zu near_pairs=%zu hash=%s\n",
       floor.c_str(), mu, omp_get_max_threads(), n, steps, sec,
       sec * 1e9 / (n * static_cast<double>(steps)), static_cast<double>(steps) / sec,
       cpu * 1e9 / (n * static_cast<double>(steps)), bytes_per_particle(sim),
       static_cast<double>(u.ru_maxrss) * 1024.0 / n, static_cast<long long>(sim.rebuilds()),
-      static_cast<long long>(sim.fused_steps()),
-      sim.list().num_pairs(),
+      static_cast<long long>(sim.refilters()), static_cast<long long>(sim.fused_steps()),
+      sim.candidates().num_pairs(), sim.list().num_pairs(),
       hash_hex(state_hash(sim.store(), sim.list(), sim.step_count())).c_str());
   // How the fused sweep split the work between the threads at the end (thread_balance.hpp).
   std::printf("thread_shares=");

@@ -129,6 +129,7 @@ void visit_keys(C& c, F&& f) {
   f("recirculation", "depth", c.recirculation.depth);
   f("recirculation", "lift", c.recirculation.lift);
   f("neighbor", "skin", c.neighbor.skin);
+  f("neighbor", "near_skin", c.neighbor.near_skin);
   f("neighbor", "block_w", c.neighbor.block_w);
   f("neighbor", "block_h", c.neighbor.block_h);
   f("neighbor", "resort", c.neighbor.resort);
@@ -861,6 +862,11 @@ void check_recirculation(const Config& c, const Origins& o) {
 
 void check_neighbor(const Config& c, const Origins& o) {
   positive(o, "neighbor.skin", c.neighbor.skin);
+  require(std::isfinite(c.neighbor.near_skin) && c.neighbor.near_skin >= 0 &&
+              c.neighbor.near_skin <= c.neighbor.skin,
+          o, "neighbor.near_skin", show(c.neighbor.near_skin),
+          "must be a finite number from 0 (no near list) to neighbor.skin (" +
+              show(c.neighbor.skin) + ")");
   at_least(o, "neighbor.block_w", c.neighbor.block_w, 1);
   require(c.neighbor.block_h >= 0, o, "neighbor.block_h", show(c.neighbor.block_h),
           "must be an integer >= 0 (0: full-height columns)");

@@ -46,9 +46,9 @@ DriftReport kick_drift_range(Store& s, double dt, double g, const WatchLines& li
   const double* __restrict yb = s.y_build.data();
   const std::uint8_t* __restrict exited = s.exited.data();
   const double exit_y = lines.exit_y, removal_y = lines.removal_y;
-  double dmax = 0.0;
+  double dmax = 0.0, mmax = 0.0;
   long new_exits = 0, below_removal = 0, nonfinite = 0;
-#pragma omp simd reduction(max : dmax) reduction(+ : new_exits, below_removal, nonfinite)
+#pragma omp simd reduction(max : dmax, mmax) reduction(+ : new_exits, below_removal, nonfinite)
   for (long i = lo; i < hi; ++i) {
     const double dtfm = dth * im[i];
     const double dtir = dth * ii[i];
@@ -62,6 +62,8 @@ DriftReport kick_drift_range(Store& s, double dt, double g, const WatchLines& li
     vyi += dtfm * fy[i];
     const double xi = x[i] + dt * vxi;
     const double yi = y[i] + dt * vyi;
+    // The move as applied (read before the store below).
+    const double mvx = xi - x[i], mvy = yi - y[i];
     wi += dtir * tq[i];
     if constexpr (Apply) {
       vx[i] = vxi;
@@ -78,6 +80,8 @@ DriftReport kick_drift_range(Store& s, double dt, double g, const WatchLines& li
       const double ddx = xi - xb[i], ddy = yi - yb[i];
       const double d2 = ddx * ddx + ddy * ddy;
       dmax = d2 > dmax ? d2 : dmax;
+      const double m2 = mvx * mvx + mvy * mvy;
+      mmax = m2 > mmax ? m2 : mmax;
       // A NaN is no larger than anything: counted apart so that it forces a rebuild (which
       // names the particle).
       nonfinite += d2 <= std::numeric_limits<double>::max() ? 0 : 1;
@@ -89,7 +93,7 @@ DriftReport kick_drift_range(Store& s, double dt, double g, const WatchLines& li
       below_removal += mobile && yi < removal_y ? 1 : 0;
     }
   }
-  return {dmax, new_exits, below_removal, nonfinite};
+  return {dmax, new_exits, below_removal, nonfinite, mmax};
 }
 
 DriftReport kick_drift_share(ParticleStore& s, double dt, double g, const WatchLines& lines,
@@ -121,7 +125,8 @@ DriftReport predict_kick_drift(const ParticleStore& s, double dt, double g, cons
 
 DriftReport merge_reports(const DriftReport& a, const DriftReport& b) {
   return {std::max(a.max_disp_sq, b.max_disp_sq), a.new_exits + b.new_exits,
-          a.below_removal + b.below_removal, a.nonfinite + b.nonfinite};
+          a.below_removal + b.below_removal, a.nonfinite + b.nonfinite,
+          std::max(a.max_move_sq, b.max_move_sq)};
 }
 
 DriftReport kick_drift(ParticleStore& s, double dt, double g, const WatchLines& lines,

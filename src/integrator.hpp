@@ -22,6 +22,7 @@ struct DriftReport {
   long new_exits = 0;      // mobile grains below the exit line not yet marked exited
   long below_removal = 0;  // mobile grains below the removal line
   long nonfinite = 0;      // particles whose displacement is NaN or infinite (unstable run)
+  double max_move_sq = 0;  // largest squared distance a particle moves in this step
 };
 
 /// First half of velocity Verlet (nve/sphere): v += dt/2 f/m, x += dt v, w += dt/2 t/I;

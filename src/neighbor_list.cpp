@@ -131,7 +131,8 @@ std::size_t NeighborList::bytes() const {
   std::size_t colours = 0;
   for (const auto& c : colour_blocks) colours += b(c);
   return b(owner) + b(row_begin) + b(partner) + b(pair_owner) + b(meff) + b(radius_j) +
-         b(hist_x) + b(hist_y) + b(group_windows) + b(block_window_begin) + b(block_row_begin) +
+         b(hist_x) + b(hist_y) + b(source) + b(keep_marks) + b(group_windows) +
+         b(block_window_begin) + b(block_row_begin) +
          colours;
 }
 

@@ -1,5 +1,6 @@
 #pragma once
 #include <array>
+#include <cstdint>
 #include <span>
 #include <vector>
 
@@ -38,6 +39,11 @@ class NeighborList {
   std::vector<Index> block_row_begin;                          // rows of block b
   std::array<std::vector<int>, CellGrid::kNumColours> colour_blocks;  // non-empty blocks
   bool rows_in_storage_order = false;  // owner[r] == r for every row (store in cell order)
+  // For a near list (filter_from): the entry of the candidate list each entry was copied
+  // from; empty for a list built from the cells.
+  std::vector<Index> source;
+  // filter_from's marks of the candidates it keeps (kept to reuse the memory).
+  std::vector<std::uint8_t> keep_marks;
   // Estimated cost of each block's pair pass (entries + 3 per entry with a history, at the
   // last build or refresh): the threads' runs are balanced on it.
   std::vector<long> block_work;
@@ -53,6 +59,16 @@ class NeighborList {
   /// `parallel`: whether the blocks may be built by the OpenMP team.
   void build(const CellGrid& grid, const CellSort& cells, const ParticleStore& store, double skin,
              const NeighborList& old, std::span<const Index> old_index, bool parallel = true);
+
+  /// Makes this the near list of `candidates`: its entries within `reach` of touching at the
+  /// store's positions (r < R_i + R_j + reach), and those with a history, in the candidates'
+  /// order, with their history; the same rows and blocks. Every other candidate is then
+  /// farther than reach from touching and has no history. An infinite reach keeps them all.
+  void filter_from(const NeighborList& candidates, const ParticleStore& store, double reach,
+                   bool parallel = true);
+  /// Writes this near list's history back into the candidates it was filtered from; their
+  /// entries that it does not hold get zero.
+  void return_history(NeighborList& candidates) const;
 
   /// Entries per window group.
   static constexpr int kWindowGroup = 8;

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <numeric>
 #include <stdexcept>
 #include <utility>
@@ -55,6 +56,7 @@ void Simulation::rebuild_from(std::span<const Index> prior_index) {
   // (reusing the old list's arrays let them grow to twice their size, and keeping both held
   // twice the list's memory between builds).
   const NeighborList old_list = std::exchange(list_, NeighborList{});
+  candidates_ = NeighborList{};
   std::vector<Index> old_index(store_.size());
   if (params_.neighbor.resort != ResortPolicy::kNever) {
     // Re-sort: storage order becomes cell order, the identity for the list build.
@@ -67,11 +69,28 @@ void Simulation::rebuild_from(std::span<const Index> prior_index) {
   // Indices the particles had when the old list was built (before a removal, say).
   if (!prior_index.empty())
     for (Index& o : old_index) o = prior_index[o];
-  list_.build(grid_, cells_, store_, params_.neighbor.skin, old_list, old_index, parallel_step());
+  // The near list holds every history: the candidates take theirs from it.
+  candidates_.build(grid_, cells_, store_, params_.neighbor.skin, old_list, old_index,
+                    parallel_step());
+  filter_near_list();
   store_.x_build = store_.x;
   store_.y_build = store_.y;
   collect_flat_wall_candidates();
   ++rebuilds_;
+}
+
+void Simulation::filter_near_list() {
+  const double near = params_.neighbor.near_skin;
+  const double reach = near > 0.0 ? near : std::numeric_limits<double>::infinity();
+  // In place: the list's arrays were sized for all the candidates at the build.
+  list_.filter_from(candidates_, store_, reach, parallel_step());
+  near_moved_ = 0.0;
+}
+
+void Simulation::refilter() {
+  list_.return_history(candidates_);
+  filter_near_list();
+  ++refilters_;
 }
 
 void Simulation::collect_flat_wall_candidates() {
@@ -148,19 +167,21 @@ void Simulation::restore(Step step, const std::vector<std::array<ParticleId, 2>>
   params_.neighbor.resort = policy;
   store_.x = x_now;
   store_.y = y_now;
-  // History by pair identity.
+  // History by pair identity, into the candidates; the near list is then filtered at the
+  // current positions (which entries it holds does not change a result).
+  NeighborList& cand = candidates_;
   const std::vector<Index> idx = store_.index_of_id();
-  const std::vector<Index> row = list_.row_of_particle(store_.size());
+  const std::vector<Index> row = cand.row_of_particle(store_.size());
   for (std::size_t q = 0; q < pairs.size(); ++q) {
     const auto [a, b] = pairs[q];
     const Index i = (a >= 0 && a < static_cast<ParticleId>(idx.size())) ? idx[a] : -1;
     const Index j = (b >= 0 && b < static_cast<ParticleId>(idx.size())) ? idx[b] : -1;
     bool found = false;
     if (i >= 0 && j >= 0)
-      for (Index k = list_.row_begin[row[i]]; k < list_.row_begin[row[i] + 1]; ++k)
-        if (list_.partner[k] == j) {
-          list_.hist_x[k] = history[q][0];
-          list_.hist_y[k] = history[q][1];
+      for (Index k = cand.row_begin[row[i]]; k < cand.row_begin[row[i] + 1]; ++k)
+        if (cand.partner[k] == j) {
+          cand.hist_x[k] = history[q][0];
+          cand.hist_y[k] = history[q][1];
           found = true;
         }
     if (!found)
@@ -168,7 +189,7 @@ void Simulation::restore(Step step, const std::vector<std::array<ParticleId, 2>>
           "checkpoint is inconsistent: contact history for pair ({}, {}) has no listed pair", a,
           b));
   }
-  list_.refresh_block_work();
+  filter_near_list();
 }
 
 bool Simulation::can_fuse() const {
@@ -241,10 +262,20 @@ bool Simulation::must_rebuild(const DriftReport& r) const {
          r.max_disp_sq > half_skin * half_skin;
 }
 
+bool Simulation::must_refilter(const DriftReport& r) const {
+  const double near = params_.neighbor.near_skin;
+  if (!(near > 0.0)) return false;
+  // Two grains come closer by at most twice the largest move of either; the margin covers
+  // the rounding of the sums (written to be true for a NaN).
+  const double moved = near_moved_ + std::sqrt(r.max_move_sq);
+  return !(2.0 * moved < 0.999 * near);
+}
+
 bool Simulation::next_step_fuses() const {
   // The report this step's kick-drift will give is known (the same bits) and needs no
   // rebuild: the whole step is one sweep over the blocks.
-  return can_fuse() && next_drift_known_ && !must_rebuild(next_drift_);
+  return can_fuse() && next_drift_known_ && !must_rebuild(next_drift_) &&
+         !must_refilter(next_drift_);
 }
 
 DriftReport Simulation::begin_fused_step() {
@@ -257,6 +288,7 @@ void Simulation::end_fused_step(const DriftReport& drift) {
   // The sweep predicted the next step's report.
   next_drift_known_ = true;
   kick_pending_ = true;
+  near_moved_ += std::sqrt(drift.max_move_sq);
   ++step_;
   detect_exits_and_recirculate(drift);
 }
@@ -327,12 +359,17 @@ void Simulation::step() {
                         thread_particle_share(list_, store_.size(), t, nt));
     if (t == 0) drift = mine;
     // Every thread has the same report, so all leave together or none does.
-    if (must_rebuild(mine)) return;
+    if (must_rebuild(mine) || must_refilter(mine)) return;
     forces_then_predict();
   });
   if (must_rebuild(drift)) {
     rebuild();
     run_team(parallel_step(), forces_then_predict);
+  } else if (must_refilter(drift)) {
+    refilter();
+    run_team(parallel_step(), forces_then_predict);
+  } else {
+    near_moved_ += std::sqrt(drift.max_move_sq);
   }
   // When this step could have been fused, it predicted the next step's report.
   next_drift_known_ = fuse;
@@ -369,6 +406,8 @@ void Simulation::detect_exits_and_recirculate(const DriftReport& drift) {
   if (drift.new_exits > 0 || drift.below_removal > 0) next_drift_known_ = false;
   if (drift.below_removal == 0) return;
   recirculator_.apply(store_, list_, sc, params_.recirculation);
+  // Recirculated grains jumped (the next step rebuilds: they moved beyond half the skin).
+  near_moved_ = std::numeric_limits<double>::infinity();
   if (!params_.recirculation.enabled) drop_lost_grains();
 }
 

@@ -2,6 +2,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <functional>
+#include <limits>
 #include <span>
 #include <vector>
 
@@ -33,6 +34,10 @@ struct NeighborParams {
   // Whether a step that needs no rebuild runs as one sweep over the blocks (kick-drift, pairs,
   // walls block by block; block_sweep.hpp). The same bits as phase by phase (tested).
   bool fused_step = true;
+  // The pair pass tests only the list entries within this distance of touching (the near
+  // list, refiltered whenever the grains may have moved near_skin / 2 since); the others
+  // cannot touch before then. 0: every entry every step. The same bits either way (tested).
+  double near_skin = 0.02;
 };
 
 /// Rectangle covered by the cell grid (particles outside are clamped to its edge cells).
@@ -87,6 +92,8 @@ class Simulation {
   ParticleStore& mutable_store() {
     finish_kick();
     next_drift_known_ = false;
+    // Grains may be moved by any distance: the near list is filtered again.
+    near_moved_ = std::numeric_limits<double>::infinity();
     return store_;
   }
   /// The same to read: it leaves the next step free to run as one fused sweep.
@@ -94,14 +101,20 @@ class Simulation {
     finish_kick();
     return store_;
   }
+  /// The near list: what the pair pass evaluates; it holds every contact history.
   const NeighborList& list() const { return list_; }
   NeighborList& list() { return list_; }
+  /// The Verlet list (pairs within the skin at the last build) the near list is filtered
+  /// from; its history is stale.
+  const NeighborList& candidates() const { return candidates_; }
   const CellGrid& grid() const { return grid_; }
   Step step_count() const { return step_; }
   double time() const { return static_cast<double>(step_) * params_.contact.dt; }
   /// Exits of the last step, in id order.
   const std::vector<ExitEvent>& exits() const { return exits_; }
   std::int64_t rebuilds() const { return rebuilds_; }
+  /// Near lists filtered without a rebuild.
+  std::int64_t refilters() const { return refilters_; }
   /// Steps that ran as one sweep over the blocks (NeighborParams::fused_step).
   std::int64_t fused_steps() const { return fused_steps_; }
   /// The fused sweep's current shares of the work per thread (ThreadBalance).
@@ -140,6 +153,12 @@ class Simulation {
   bool can_fuse() const;
   /// Whether a step whose kick-drift gives report r needs a list rebuild first.
   bool must_rebuild(const DriftReport& r) const;
+  /// Whether, without a rebuild, it needs the near list filtered again first.
+  bool must_refilter(const DriftReport& r) const;
+  /// Filters the near list from the candidates at the current positions (their history).
+  void filter_near_list();
+  /// Returns the near list's history to the candidates and filters it again.
+  void refilter();
   /// Whether the next step will be one fused sweep (run_fused's test, also for step()).
   bool next_step_fuses() const;
   /// run_fused's bookkeeping before and after each fused step's sweep; the sweep itself is
@@ -164,6 +183,11 @@ class Simulation {
   CellGrid grid_;
   CellSort cells_;
   NeighborList list_;
+  NeighborList candidates_;
+  // Bound on how far any particle has moved since the near list was filtered (a sum of the
+  // steps' largest moves).
+  double near_moved_ = 0.0;
+  std::int64_t refilters_ = 0;
   Recirculator recirculator_;
   Step step_ = 0;
   std::int64_t rebuilds_ = 0;

@@ -168,7 +168,9 @@ TEST_F(CheckpointTest, RestartFromFileIsBitExact) {
         << "after " << s + 1 << " steps from the restart";
   }
   expect_same_store(restored.store(), original.store());
-  EXPECT_EQ(restored.list().partner, original.list().partner);
+  // The Verlet list is a function of the build positions. The near lists may differ (filtered
+  // at other times), which changes no result: the hashes above.
+  EXPECT_EQ(restored.candidates().partner, original.candidates().partner);
   std::printf("restart: %zu grains, %zu histories, %lld + %lld steps bitwise equal (%.2f s)\n",
               original.store().mobile_count(), data_->pairs.size(),
               static_cast<long long>(kWarmSteps), static_cast<long long>(kMoreSteps),

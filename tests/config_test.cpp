@@ -218,6 +218,16 @@ TEST_F(ConfigTest, NonPositiveSizesAreRejected) {
   expect_has(error_of("[neighbor]\nblock_w = 0\n"), {"neighbor.block_w = 0", ">= 1"});
 }
 
+TEST_F(ConfigTest, NearSkinMustLieBetweenZeroAndTheSkin) {
+  expect_has(error_of("[neighbor]\nnear_skin = 0.3\n"),
+             {"neighbor.near_skin = 0.3", "bad.toml:2:", "from 0", "neighbor.skin (0.2)"});
+  expect_has(error_of("[neighbor]\nnear_skin = -0.01\n"), {"neighbor.near_skin = -0.01"});
+  expect_has(error_of("[neighbor]\nskin = 0.1\nnear_skin = 0.15\n"),
+             {"neighbor.near_skin = 0.15", "neighbor.skin (0.1)"});
+  EXPECT_NO_THROW(load_config(write("ok.toml", "[neighbor]\nnear_skin = 0\n")));
+  EXPECT_NO_THROW(load_config(write("ok2.toml", "[neighbor]\nnear_skin = 0.2\n")));
+}
+
 TEST_F(ConfigTest, PolydispersityMustBeInUnitInterval) {
   expect_has(error_of("[grains]\npolydispersity = 1.0\n"),
              {"grains.polydispersity = 1", "bad.toml:2:18", "[0, 1)"});

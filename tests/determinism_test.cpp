@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 #include <omp.h>
 
+#include <cstdio>
 #include <cstdlib>
 #include <sstream>
 
@@ -64,19 +65,22 @@ struct RunResult {
   long exits = 0;
   std::int64_t rebuilds = 0;
   std::int64_t fused_steps = 0;
+  std::int64_t refilters = 0;
   long steps_in_regions = 0;  // steps taken by Simulation::run_fused
 };
 
 /// one_region: step as RunDriver does (runs of fused steps in one parallel region, the
 /// per-step records between them on one thread), else step() by step().
 RunResult run_with_threads(int threads, int steps, bool fused = true, int block_h = 0,
-                           FloorModel floor = FloorModel::kParticles, bool one_region = false) {
+                           FloorModel floor = FloorModel::kParticles, bool one_region = false,
+                           double near_skin = NeighborParams{}.near_skin) {
   omp_set_num_threads(threads);
   const Config c = flowing_config(floor);
   const InitialState& st = flowing_start(floor);
   SimParams params = sim_params(c, st.domain);
   params.neighbor.fused_step = fused;
   params.neighbor.block_h = block_h;
+  params.neighbor.near_skin = near_skin;
   Simulation sim(params, st.store);
   sim.setup();
   RunResult r;
@@ -102,6 +106,7 @@ RunResult run_with_threads(int threads, int steps, bool fused = true, int block_
   r.dumps = dumps.str();
   r.rebuilds = sim.rebuilds();
   r.fused_steps = sim.fused_steps();
+  r.refilters = sim.refilters();
   return r;
 }
 
@@ -153,6 +158,27 @@ TEST(Determinism, FusedStepsInOneRegionSameBitsAsStepByStep) {
   EXPECT_TRUE(region.dumps == stepwise.dumps) << "dumps differ at threads=" << n;
   EXPECT_EQ(region.exits, stepwise.exits);
   EXPECT_EQ(region.rebuilds, stepwise.rebuilds);
+}
+
+// The pair pass tests only the near list (entries within near_skin of touching, filtered
+// again whenever the grains may have moved near_skin / 2): the others cannot touch in
+// between, so the contacts, their order and the bits are those of testing every entry, across
+// refilters, rebuilds, exits and recirculation.
+TEST(Determinism, NearListSameBitsAsTestingEveryEntry) {
+  const int n = threads_under_test();
+  const RunResult near = run_with_threads(n, 6000, true, 0, FloorModel::kParticles, true);
+  const RunResult every =
+      run_with_threads(n, 6000, true, 0, FloorModel::kParticles, true, /*near_skin=*/0.0);
+  EXPECT_EQ(every.refilters, 0);
+  // At least one refilter per rebuild interval, or the test proves little.
+  EXPECT_GT(near.refilters, near.rebuilds) << "the near list was hardly filtered again";
+  EXPECT_EQ(hash_hex(near.hash), hash_hex(every.hash)) << "threads=" << n;
+  EXPECT_TRUE(near.dumps == every.dumps) << "dumps differ at threads=" << n;
+  EXPECT_EQ(near.exits, every.exits);
+  EXPECT_EQ(near.rebuilds, every.rebuilds);
+  std::printf("near list: %lld refilters and %lld rebuilds in 6000 steps, %ld exits\n",
+              static_cast<long long>(near.refilters), static_cast<long long>(near.rebuilds),
+              near.exits);
 }
 
 // advance(n, f) calls f after every step, fused or not, and stops after the step at which f

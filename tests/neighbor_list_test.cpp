@@ -73,91 +73,13 @@ bool in_contact(const ParticleStore& s, std::size_t i, std::size_t j) {
   return dx * dx + dy * dy < radsum * radsum;
 }
 
-void check_case(const Case& c) {
-  SCOPED_TRACE(::testing::Message() << "seed " << c.seed << " block " << c.block_w << "x"
-                                    << c.block_h << " fill " << c.fill << " skin " << c.skin
-                                    << " resort " << static_cast<int>(c.resort));
-  SimParams p;
-  p.domain = {0.0, 20.0, 0.0, 15.0};
-  p.neighbor = {.skin = c.skin, .block_w = c.block_w, .block_h = c.block_h, .resort = c.resort};
-  // Same cell rule as Simulation: 2 R_max + skin.
-  const CellGrid grid = CellGrid::make(p.domain.x_lo, p.domain.x_hi, p.domain.y_lo, p.domain.y_hi,
-                                       kDMax + c.skin, c.block_w, c.block_h);
-  Simulation sim(p, random_state(c, grid, p.domain));
-  ASSERT_EQ(sim.grid().cell, grid.cell);
-  ASSERT_EQ(sim.grid().ncx, grid.ncx);
-  ASSERT_EQ(sim.grid().ncy, grid.ncy);
-  sim.rebuild();
-  const ParticleStore& s = sim.store();
-  const NeighborList& list = sim.list();
-  const CellGrid& g = sim.grid();
+/// The colouring, checked directly (every non-empty block in its colour's list exactly once;
+/// within one colour the particles written by different blocks, row owners and partners, are
+/// disjoint), and the window groups of `list`.
+void check_colouring_and_windows(const NeighborList& list, const ParticleStore& s,
+                                 const CellGrid& g) {
   const std::size_t n = s.size();
-
-  // Brute force.
-  std::set<Pair> near, contacts;
-  std::size_t frozen_near = 0;
-  for (std::size_t i = 0; i < n; ++i)
-    for (std::size_t j = i + 1; j < n; ++j) {
-      if (s.frozen[i] && s.frozen[j]) {
-        frozen_near += within_cutoff(s, i, j, c.skin) ? 1 : 0;
-        continue;
-      }
-      if (within_cutoff(s, i, j, c.skin)) near.insert(make_pair_of(s.id[i], s.id[j]));
-      if (in_contact(s, i, j)) contacts.insert(make_pair_of(s.id[i], s.id[j]));
-    }
-  ASSERT_GT(frozen_near, 0u) << "the state must contain frozen-frozen pairs within the cutoff";
-  ASSERT_GT(contacts.size(), 0u);
-
-  // The list: each pair once, never frozen-frozen.
-  ASSERT_EQ(list.num_rows(), n);
-  std::map<Pair, int> listed;
-  std::set<Pair> listed_contacts;
-  for (std::size_t row = 0; row < list.num_rows(); ++row) {
-    const Index i = list.owner[row];
-    for (Index k = list.row_begin[row]; k < list.row_begin[row + 1]; ++k) {
-      const Index j = list.partner[k];
-      ASSERT_NE(i, j);
-      EXPECT_FALSE(s.frozen[i] && s.frozen[j]) << "frozen-frozen pair listed: ids " << s.id[i]
-                                               << ", " << s.id[j];
-      const Pair pr = make_pair_of(s.id[i], s.id[j]);
-      ++listed[pr];
-      if (in_contact(s, i, j)) listed_contacts.insert(pr);
-      // The list's own test (the pair pass's arithmetic) agrees with the brute force's.
-      EXPECT_EQ(list.touches(static_cast<std::size_t>(k), s), in_contact(s, i, j))
-          << "entry " << k << ", ids " << s.id[i] << ", " << s.id[j];
-    }
-  }
-  std::set<Pair> listed_set;
-  for (const auto& [pr, count] : listed) {
-    EXPECT_EQ(count, 1) << "pair (" << pr.first << ", " << pr.second << ") listed " << count
-                        << " times";
-    listed_set.insert(pr);
-  }
-  EXPECT_EQ(listed_contacts, contacts) << "contacts differ from the O(N^2) search";
-  std::vector<Pair> missing;
-  std::set_difference(near.begin(), near.end(), listed_set.begin(), listed_set.end(),
-                      std::back_inserter(missing));
-  EXPECT_TRUE(missing.empty()) << missing.size() << " pairs within the cutoff not listed, e.g. ("
-                               << (missing.empty() ? 0 : missing[0].first) << ", "
-                               << (missing.empty() ? 0 : missing[0].second) << ")";
-  EXPECT_EQ(listed_set, near);
-
-  // Blocks: the rows of block b are exactly the particles whose (clamped) cell is in block b.
   const int nb = g.num_blocks();
-  ASSERT_EQ(list.block_row_begin.size(), static_cast<std::size_t>(nb) + 1);
-  EXPECT_EQ(list.block_row_begin[0], 0);
-  EXPECT_EQ(list.block_row_begin[nb], static_cast<Index>(n));
-  auto block_of = [&](Index i) {
-    const int cx = g.clamp_cx(s.x[i]), cy = g.clamp_cy(s.y[i]);
-    return g.block_index(cx / g.block_w, cy / g.block_h);
-  };
-  for (int b = 0; b < nb; ++b)
-    for (Index row = list.block_row_begin[b]; row < list.block_row_begin[b + 1]; ++row)
-      ASSERT_EQ(block_of(list.owner[row]), b) << "row " << row;
-
-  // Colouring, checked directly: every non-empty block in its colour's list exactly once, and
-  // within one colour the particles written by different blocks (row owners and partners) are
-  // disjoint.
   std::vector<int> seen(static_cast<std::size_t>(nb), 0);
   std::size_t pairs_covered = 0;
   for (int colour = 0; colour < CellGrid::kNumColours; ++colour) {
@@ -233,6 +155,134 @@ void check_case(const Case& c) {
       }
     }
   }
+}
+
+void check_case(const Case& c) {
+  SCOPED_TRACE(::testing::Message() << "seed " << c.seed << " block " << c.block_w << "x"
+                                    << c.block_h << " fill " << c.fill << " skin " << c.skin
+                                    << " resort " << static_cast<int>(c.resort));
+  SimParams p;
+  p.domain = {0.0, 20.0, 0.0, 15.0};
+  p.neighbor = {.skin = c.skin, .block_w = c.block_w, .block_h = c.block_h, .resort = c.resort};
+  // Same cell rule as Simulation: 2 R_max + skin.
+  const CellGrid grid = CellGrid::make(p.domain.x_lo, p.domain.x_hi, p.domain.y_lo, p.domain.y_hi,
+                                       kDMax + c.skin, c.block_w, c.block_h);
+  Simulation sim(p, random_state(c, grid, p.domain));
+  ASSERT_EQ(sim.grid().cell, grid.cell);
+  ASSERT_EQ(sim.grid().ncx, grid.ncx);
+  ASSERT_EQ(sim.grid().ncy, grid.ncy);
+  sim.rebuild();
+  const ParticleStore& s = sim.store();
+  const NeighborList& list = sim.candidates();
+  const CellGrid& g = sim.grid();
+  const std::size_t n = s.size();
+
+  // Brute force.
+  std::set<Pair> near, contacts;
+  std::size_t frozen_near = 0;
+  for (std::size_t i = 0; i < n; ++i)
+    for (std::size_t j = i + 1; j < n; ++j) {
+      if (s.frozen[i] && s.frozen[j]) {
+        frozen_near += within_cutoff(s, i, j, c.skin) ? 1 : 0;
+        continue;
+      }
+      if (within_cutoff(s, i, j, c.skin)) near.insert(make_pair_of(s.id[i], s.id[j]));
+      if (in_contact(s, i, j)) contacts.insert(make_pair_of(s.id[i], s.id[j]));
+    }
+  ASSERT_GT(frozen_near, 0u) << "the state must contain frozen-frozen pairs within the cutoff";
+  ASSERT_GT(contacts.size(), 0u);
+
+  // The list: each pair once, never frozen-frozen.
+  ASSERT_EQ(list.num_rows(), n);
+  std::map<Pair, int> listed;
+  std::set<Pair> listed_contacts;
+  for (std::size_t row = 0; row < list.num_rows(); ++row) {
+    const Index i = list.owner[row];
+    for (Index k = list.row_begin[row]; k < list.row_begin[row + 1]; ++k) {
+      const Index j = list.partner[k];
+      ASSERT_NE(i, j);
+      EXPECT_FALSE(s.frozen[i] && s.frozen[j]) << "frozen-frozen pair listed: ids " << s.id[i]
+                                               << ", " << s.id[j];
+      const Pair pr = make_pair_of(s.id[i], s.id[j]);
+      ++listed[pr];
+      if (in_contact(s, i, j)) listed_contacts.insert(pr);
+      // The list's own test (the pair pass's arithmetic) agrees with the brute force's.
+      EXPECT_EQ(list.touches(static_cast<std::size_t>(k), s), in_contact(s, i, j))
+          << "entry " << k << ", ids " << s.id[i] << ", " << s.id[j];
+    }
+  }
+  std::set<Pair> listed_set;
+  for (const auto& [pr, count] : listed) {
+    EXPECT_EQ(count, 1) << "pair (" << pr.first << ", " << pr.second << ") listed " << count
+                        << " times";
+    listed_set.insert(pr);
+  }
+  EXPECT_EQ(listed_contacts, contacts) << "contacts differ from the O(N^2) search";
+  std::vector<Pair> missing;
+  std::set_difference(near.begin(), near.end(), listed_set.begin(), listed_set.end(),
+                      std::back_inserter(missing));
+  EXPECT_TRUE(missing.empty()) << missing.size() << " pairs within the cutoff not listed, e.g. ("
+                               << (missing.empty() ? 0 : missing[0].first) << ", "
+                               << (missing.empty() ? 0 : missing[0].second) << ")";
+  EXPECT_EQ(listed_set, near);
+
+  // Blocks: the rows of block b are exactly the particles whose (clamped) cell is in block b.
+  const int nb = g.num_blocks();
+  ASSERT_EQ(list.block_row_begin.size(), static_cast<std::size_t>(nb) + 1);
+  EXPECT_EQ(list.block_row_begin[0], 0);
+  EXPECT_EQ(list.block_row_begin[nb], static_cast<Index>(n));
+  auto block_of = [&](Index i) {
+    const int cx = g.clamp_cx(s.x[i]), cy = g.clamp_cy(s.y[i]);
+    return g.block_index(cx / g.block_w, cy / g.block_h);
+  };
+  for (int b = 0; b < nb; ++b)
+    for (Index row = list.block_row_begin[b]; row < list.block_row_begin[b + 1]; ++row)
+      ASSERT_EQ(block_of(list.owner[row]), b) << "row " << row;
+
+  check_colouring_and_windows(list, s, g);
+
+  // The near list: the candidates within near_skin of touching (and none with a history here,
+  // right after a build), in the candidates' order, with the same rows and blocks.
+  const NeighborList& nl = sim.list();
+  const double reach = p.neighbor.near_skin;
+  ASSERT_GT(reach, 0.0);
+  ASSERT_EQ(nl.owner, list.owner);
+  ASSERT_EQ(nl.block_row_begin, list.block_row_begin);
+  ASSERT_EQ(nl.source.size(), nl.num_pairs());
+  std::size_t want = 0;
+  for (std::size_t k = 0; k < list.num_pairs(); ++k) {
+    const Index i = list.pair_owner[k], j = list.partner[k];
+    const double cut = s.radius[i] + s.radius[j] + reach;
+    const double dx = s.x[i] - s.x[j], dy = s.y[i] - s.y[j];
+    want += dx * dx + dy * dy < cut * cut ? 1 : 0;
+  }
+  EXPECT_EQ(nl.num_pairs(), want);
+  EXPECT_LT(nl.num_pairs(), list.num_pairs()) << "the near list keeps every candidate";
+  for (std::size_t row = 0; row < nl.num_rows(); ++row)
+    for (Index q = nl.row_begin[row]; q < nl.row_begin[row + 1]; ++q) {
+      const Index k = nl.source[q];
+      ASSERT_TRUE(k >= list.row_begin[row] && k < list.row_begin[row + 1])
+          << "near entry " << q << " comes from another row";
+      if (q > nl.row_begin[row]) {
+        EXPECT_LT(nl.source[q - 1], k) << "order changed at " << q;
+      }
+      EXPECT_EQ(nl.partner[q], list.partner[k]);
+      EXPECT_EQ(nl.pair_owner[q], list.pair_owner[k]);
+      EXPECT_EQ(nl.meff[q], list.meff[k]);
+      EXPECT_EQ(nl.radius_j[q], list.radius_j[k]);
+      const Index i = list.pair_owner[k], j = list.partner[k];
+      const double cut = s.radius[i] + s.radius[j] + reach;
+      const double dx = s.x[i] - s.x[j], dy = s.y[i] - s.y[j];
+      EXPECT_LT(dx * dx + dy * dy, cut * cut) << "near entry " << q << " is beyond reach";
+    }
+  // Every contact is in the near list.
+  std::set<Pair> near_contacts;
+  for (std::size_t row = 0; row < nl.num_rows(); ++row)
+    for (Index q = nl.row_begin[row]; q < nl.row_begin[row + 1]; ++q)
+      if (nl.touches(static_cast<std::size_t>(q), s))
+        near_contacts.insert(make_pair_of(s.id[nl.pair_owner[q]], s.id[nl.partner[q]]));
+  EXPECT_EQ(near_contacts, contacts);
+  check_colouring_and_windows(nl, s, g);
 }
 
 TEST(NeighborList, MatchesBruteForceAndColouringIsValid) {
