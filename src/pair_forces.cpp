@@ -37,7 +37,7 @@ struct ContactBatch {
   alignas(64) double meff[kBatch + kPad];
   alignas(64) double hx[kBatch + kPad], hy[kBatch + kPad];
   alignas(64) double fx[kBatch + kPad], fy[kBatch + kPad];
-  alignas(64) double ti[kBatch + kPad], tj[kBatch + kPad];
+  alignas(64) double tor[kBatch + kPad];  // torque lever: torques are R * tor
 };
 
 // The selection stores a group's compacted fields through one address: each array starts
@@ -242,8 +242,7 @@ void evaluate_contacts(const ParticleStore& s, const HookeParams& p, int nc, Con
     if constexpr (Friction) {
       b.hx[c] = hx;
       b.hy[c] = hy;
-      b.ti[c] = Ri * r.tor;
-      b.tj[c] = Rj * r.tor;
+      b.tor[c] = r.tor;
     }
   }
 }
@@ -262,6 +261,8 @@ void scatter_contacts(ParticleStore& s, NeighborList& list, int nc, const Contac
   // same order, without a store and reload per contact.
   Index cur = b.i[0];
   double ax = fx[cur], ay = fy[cur], at = Friction ? tq[cur] : 0.0;
+  // The owner's radius, once per run (the product R * tor as the evaluation would form it).
+  double ri = b.ri[0];
   for (int c = 0; c < nc; ++c) {
     const Index k = b.k[c], i = b.i[c], j = b.j[c];
     if (i != cur) {
@@ -271,7 +272,10 @@ void scatter_contacts(ParticleStore& s, NeighborList& list, int nc, const Contac
       cur = i;
       ax = fx[i];
       ay = fy[i];
-      if constexpr (Friction) at = tq[i];
+      if constexpr (Friction) {
+        at = tq[i];
+        ri = b.ri[c];
+      }
     }
     ax += b.fx[c];
     ay += b.fy[c];
@@ -280,8 +284,8 @@ void scatter_contacts(ParticleStore& s, NeighborList& list, int nc, const Contac
     if constexpr (Friction) {
       hx[k] = b.hx[c];
       hy[k] = b.hy[c];
-      at -= b.ti[c];
-      tq[j] -= b.tj[c];
+      at -= ri * b.tor[c];
+      tq[j] -= b.rj[c] * b.tor[c];
     }
   }
   fx[cur] = ax;
