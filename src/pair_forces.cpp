@@ -36,6 +36,8 @@ struct ContactBatch {
   alignas(64) double ri[kBatch + kPad], rj[kBatch + kPad];
   alignas(64) double meff[kBatch + kPad];
   alignas(64) double hx[kBatch + kPad], hy[kBatch + kPad];
+  // The row owners' velocities and spin (load_owner_motion).
+  alignas(64) double vxi[kBatch + kPad], vyi[kBatch + kPad], wi[kBatch + kPad];
   alignas(64) double fx[kBatch + kPad], fy[kBatch + kPad];
   alignas(64) double tor[kBatch + kPad];  // torque lever: torques are R * tor
 };
@@ -217,6 +219,55 @@ int select_contacts(const ParticleStore& s, NeighborList& list, Index k0, Index 
   return nc;
 }
 
+/// The row owners' velocities (and spins, with friction) of the padded batch into vxi, vyi,
+/// wi. Rows in storage order make the owners of 8 consecutive contacts usually fewer than 16
+/// consecutive particles: two loads and a permute per array then replace a gather (which g++
+/// would build from 8 scalar loads and 7 inserts).
+template <bool Friction>
+void load_owner_motion(const ParticleStore& s, int padded, ContactBatch& b) {
+  const double* __restrict vx = s.vx.data();
+  const double* __restrict vy = s.vy.data();
+  const double* __restrict w = s.omega.data();
+#if defined(__AVX512F__) && defined(__AVX512BW__) && defined(__AVX512VL__)
+  const auto n = static_cast<Index>(s.size());
+  const __m512d zero = _mm512_setzero_pd();
+  const auto gather = [&](__m256i idx, const double* base) {
+    return _mm512_mask_i32gather_pd(zero, 0xff, idx, base, 8);
+  };
+  for (int c = 0; c < padded; c += kLanes) {
+    const __m256i vi = _mm256_load_si256(reinterpret_cast<const __m256i*>(b.i + c));
+    // Two windows of 8 from the first owner (kept inside the store).
+    const Index base = std::min(b.i[c], n - 2 * kLanes);
+    const __m256i rel = _mm256_sub_epi32(vi, _mm256_set1_epi32(base));
+    const __mmask8 inside = _mm256_cmplt_epu32_mask(rel, _mm256_set1_epi32(2 * kLanes));
+    __m512d mx, my, mw = zero;
+    if (base >= 0 && inside == 0xff) {
+      const __m512i idx = _mm512_maskz_cvtepi32_epi64(0xff, rel);
+      const auto pick = [&](const double* a) {
+        return _mm512_permutex2var_pd(_mm512_loadu_pd(a + base), idx,
+                                      _mm512_loadu_pd(a + base + kLanes));
+      };
+      mx = pick(vx);
+      my = pick(vy);
+      if constexpr (Friction) mw = pick(w);
+    } else {
+      mx = gather(vi, vx);
+      my = gather(vi, vy);
+      if constexpr (Friction) mw = gather(vi, w);
+    }
+    _mm512_store_pd(b.vxi + c, mx);
+    _mm512_store_pd(b.vyi + c, my);
+    if constexpr (Friction) _mm512_store_pd(b.wi + c, mw);
+  }
+#else
+  for (int c = 0; c < padded; ++c) {
+    b.vxi[c] = vx[b.i[c]];
+    b.vyi[c] = vy[b.i[c]];
+    if constexpr (Friction) b.wi[c] = w[b.i[c]];
+  }
+#endif
+}
+
 /// Evaluate: gathers the velocities and spins and applies the force law (vectorised).
 /// Without friction the spins and histories are not read and no torque is produced.
 template <bool UpdateHistory, bool Friction>
@@ -227,16 +278,17 @@ void evaluate_contacts(const ParticleStore& s, const HookeParams& p, int nc, Con
   const int padded = (nc + kPad - 1) / kPad * kPad;
   // Whole lanes only: no scalar remainder loop.
   if (padded % kPad != 0) __builtin_unreachable();
+  load_owner_motion<Friction>(s, padded, b);
 #pragma omp simd
   for (int c = 0; c < padded; ++c) {
-    const Index i = b.i[c], j = b.j[c];
+    const Index j = b.j[c];
     const double dx = b.dx[c], dy = b.dy[c];
     const double Ri = b.ri[c], Rj = b.rj[c];
     double hx = Friction ? b.hx[c] : 0.0, hy = Friction ? b.hy[c] : 0.0;
-    const double wsum = Friction ? Ri * w[i] + Rj * w[j] : 0.0;
+    const double wsum = Friction ? Ri * b.wi[c] + Rj * w[j] : 0.0;
     const ContactResult r = hooke_history_contact<UpdateHistory, Friction>(
-        p, dx, dy, dx * dx + dy * dy, Ri + Rj, vx[i] - vx[j], vy[i] - vy[j], wsum, b.meff[c], hx,
-        hy);
+        p, dx, dy, dx * dx + dy * dy, Ri + Rj, b.vxi[c] - vx[j], b.vyi[c] - vy[j], wsum,
+        b.meff[c], hx, hy);
     b.fx[c] = r.fx;
     b.fy[c] = r.fy;
     if constexpr (Friction) {
