@@ -293,8 +293,16 @@ void Simulation::end_fused_step(const DriftReport& drift) {
   detect_exits_and_recirculate(drift);
 }
 
+void Simulation::refilter_between_steps() {
+  // Filtered at the current positions, the near list covers the next step's move too (the
+  // bound then starts from it): the next step can still run as one sweep.
+  if (next_drift_known_ && !must_rebuild(next_drift_) && must_refilter(next_drift_)) refilter();
+}
+
 Step Simulation::run_fused(Step max_steps, const std::function<bool()>& between) {
-  if (max_steps <= 0 || !next_step_fuses()) return 0;
+  if (max_steps <= 0) return 0;
+  refilter_between_steps();
+  if (!next_step_fuses()) return 0;
   const WatchLines lines = watch_lines();
   Step done = 0;
   // Written by one thread between two barriers, read by all after the second.
@@ -310,7 +318,9 @@ Step Simulation::run_fused(Step max_steps, const std::function<bool()>& between)
         balance_.update();
         end_fused_step(drift);
         ++done;
-        more = between() && done < max_steps && next_step_fuses();
+        more = between() && done < max_steps;
+        if (more) refilter_between_steps();
+        more = more && next_step_fuses();
         if (!more) return;
         // between() may have completed the deferred half-kick (reading the state).
         pending = kick_pending_;

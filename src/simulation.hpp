@@ -159,6 +159,9 @@ class Simulation {
   void filter_near_list();
   /// Returns the near list's history to the candidates and filters it again.
   void refilter();
+  /// Between steps: refilters now if the next step would otherwise have to (so that it
+  /// still fuses).
+  void refilter_between_steps();
   /// Whether the next step will be one fused sweep (run_fused's test, also for step()).
   bool next_step_fuses() const;
   /// run_fused's bookkeeping before and after each fused step's sweep; the sweep itself is
