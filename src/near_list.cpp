@@ -3,7 +3,6 @@
 #include <immintrin.h>
 
 #include <algorithm>
-#include <cmath>
 #include <cstdint>
 
 #include "neighbor_list.hpp"
@@ -137,7 +136,6 @@ void NeighborList::filter_from(const NeighborList& c, const ParticleStore& s, do
                         hist_y.data(),       keep_marks.data()};
   // An infinite reach keeps everything (inf * inf compares as larger than any distance).
   // One pass on one thread: it runs once per near_skin / 2 of motion, not every step.
-  (void)parallel;
 #if defined(__AVX512F__) && defined(__AVX512BW__) && defined(__AVX512VL__)
   const auto pairs = static_cast<std::size_t>(place_avx512(f, 0, all, 0, reach));
 #else

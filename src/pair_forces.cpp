@@ -36,7 +36,7 @@ struct ContactBatch {
   alignas(64) double ri[kBatch + kPad], rj[kBatch + kPad];
   alignas(64) double meff[kBatch + kPad];
   alignas(64) double hx[kBatch + kPad], hy[kBatch + kPad];
-  // The row owners' velocities and spin (load_owner_motion).
+  // The row owners' velocities and spins (load_owner_motion).
   alignas(64) double vxi[kBatch + kPad], vyi[kBatch + kPad], wi[kBatch + kPad];
   alignas(64) double fx[kBatch + kPad], fy[kBatch + kPad];
   alignas(64) double tor[kBatch + kPad];  // torque lever: torques are R * tor
@@ -268,7 +268,8 @@ void load_owner_motion(const ParticleStore& s, int padded, ContactBatch& b) {
 #endif
 }
 
-/// Evaluate: gathers the velocities and spins and applies the force law (vectorised).
+/// Evaluate: the owners' velocities and spins (load_owner_motion), the partners' by index,
+/// and the force law (vectorised).
 /// Without friction the spins and histories are not read and no torque is produced.
 template <bool UpdateHistory, bool Friction>
 void evaluate_contacts(const ParticleStore& s, const HookeParams& p, int nc, ContactBatch& b) {
