@@ -1,10 +1,9 @@
 // The near list: the entries of the Verlet list that can touch before the grains move again
 // by half the near skin (NeighborList::filter_from, return_history).
-#include <immintrin.h>
-
 #include <algorithm>
 #include <cstdint>
 
+#include "avx512_lanes.hpp"
 #include "neighbor_list.hpp"
 
 namespace silodem {
@@ -60,18 +59,12 @@ Index place_scalar(const FilterStreams& f, Index k0, Index k1, Index q, double r
   return q;
 }
 
-#if defined(__AVX512F__) && defined(__AVX512BW__) && defined(__AVX512VL__)
+#if SILODEM_AVX512
 /// The same 16 candidates at a time (the pair pass's selection, compacting by mask).
 Index place_avx512(const FilterStreams& f, Index k0, Index k1, Index q, double reach) {
+  using avx512::gather8, avx512::half;
   const __m512d zero = _mm512_setzero_pd();
-  const auto gather = [&](__m256i idx, const double* base) {
-    return _mm512_mask_i32gather_pd(zero, 0xff, idx, base, 8);
-  };
-  const auto half = [](__m512i v, int h) {
-    return h == 0 ? _mm512_maskz_extracti64x4_epi64(0xf, v, 0)
-                  : _mm512_maskz_extracti64x4_epi64(0xf, v, 1);
-  };
-  const __m512i lane16 = _mm512_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15);
+  const __m512i lane16 = avx512::lane16();
   const __m512d vreach = _mm512_set1_pd(reach);
   Index k = k0;
   for (; k + 16 <= k1; k += 16) {
@@ -81,10 +74,10 @@ Index place_avx512(const FilterStreams& f, Index k0, Index k1, Index q, double r
     for (int h = 0; h < 2; ++h) {
       const __m256i vi = half(vi16, h), vj = half(vj16, h);
       const Index kh = k + 8 * h;
-      const __m512d dx = _mm512_sub_pd(gather(vi, f.x), gather(vj, f.x));
-      const __m512d dy = _mm512_sub_pd(gather(vi, f.y), gather(vj, f.y));
+      const __m512d dx = _mm512_sub_pd(gather8(vi, f.x), gather8(vj, f.x));
+      const __m512d dy = _mm512_sub_pd(gather8(vi, f.y), gather8(vj, f.y));
       const __m512d cut =
-          _mm512_add_pd(_mm512_add_pd(gather(vi, f.rad), _mm512_loadu_pd(f.crj + kh)), vreach);
+          _mm512_add_pd(_mm512_add_pd(gather8(vi, f.rad), _mm512_loadu_pd(f.crj + kh)), vreach);
       const __m512d rsq = _mm512_add_pd(_mm512_mul_pd(dx, dx), _mm512_mul_pd(dy, dy));
       const __mmask8 m = _mm512_cmp_pd_mask(rsq, _mm512_mul_pd(cut, cut), _CMP_LT_OQ) |
                          _mm512_cmp_pd_mask(_mm512_loadu_pd(f.chx + kh), zero, _CMP_NEQ_UQ) |
@@ -136,7 +129,7 @@ void NeighborList::filter_from(const NeighborList& c, const ParticleStore& s, do
                         hist_y.data(),       keep_marks.data()};
   // An infinite reach keeps everything (inf * inf compares as larger than any distance).
   // One pass on one thread: it runs once per near_skin / 2 of motion, not every step.
-#if defined(__AVX512F__) && defined(__AVX512BW__) && defined(__AVX512VL__)
+#if SILODEM_AVX512
   const auto pairs = static_cast<std::size_t>(place_avx512(f, 0, all, 0, reach));
 #else
   const auto pairs = static_cast<std::size_t>(place_scalar(f, 0, all, 0, reach));

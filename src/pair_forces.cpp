@@ -1,12 +1,12 @@
 #include "pair_forces.hpp"
 
-#include <immintrin.h>
 #include <omp.h>
 
 #include <algorithm>
 #include <array>
 #include <cstddef>
 
+#include "avx512_lanes.hpp"
 #include "team_loop.hpp"
 #include "thread_blocks.hpp"
 
@@ -87,23 +87,15 @@ int select_contacts(const ParticleStore& s, NeighborList& list, Index k0, Index 
   double* __restrict hy = list.hist_y.data();
   const int n = k1 - k0;
   int nc = 0;
-#if defined(__AVX512F__) && defined(__AVX512BW__) && defined(__AVX512VL__)
+#if SILODEM_AVX512
+  using avx512::gather8, avx512::half;
   const __m512d zero = _mm512_setzero_pd();
-  // Gathers with an explicit zero source (the plain form trips g++ 12's uninitialised check).
-  const auto gather = [&](__m256i idx, const double* base) {
-    return _mm512_mask_i32gather_pd(zero, 0xff, idx, base, 8);
-  };
-  const __m512i lane16 = _mm512_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15);
-  // The lower or upper 8 indices (masked forms: the plain ones trip the same check).
-  const auto half = [](__m512i v, int h) {
-    return h == 0 ? _mm512_maskz_extracti64x4_epi64(0xf, v, 0)
-                  : _mm512_maskz_extracti64x4_epi64(0xf, v, 1);
-  };
+  const __m512i lane16 = avx512::lane16();
   // Entries are grouped by row and, after a re-sort, row r is particle r: the owners of 8
   // entries are then often fewer than 8 consecutive particles (the list build found where),
   // and one load and a permute replace a gather.
   const auto owner_values = [&](const double* base, __m256i vi, Index first) {
-    if (first < 0) return gather(vi, base);
+    if (first < 0) return gather8(vi, base);
     const __m512i rel =
         _mm512_maskz_cvtepi32_epi64(0xff, _mm256_sub_epi32(vi, _mm256_set1_epi32(first)));
     return _mm512_maskz_permutexvar_pd(0xff, rel, _mm512_loadu_pd(base + first));
@@ -137,8 +129,8 @@ int select_contacts(const ParticleStore& s, NeighborList& list, Index k0, Index 
         xj = _mm512_permutex2var_pd(_mm512_loadu_pd(x + pw[0]), idx, _mm512_loadu_pd(x + pw[1]));
         yj = _mm512_permutex2var_pd(_mm512_loadu_pd(y + pw[0]), idx, _mm512_loadu_pd(y + pw[1]));
       } else {
-        xj = gather(vj, x);
-        yj = gather(vj, y);
+        xj = gather8(vj, x);
+        yj = gather8(vj, y);
       }
       dxs[h] = _mm512_sub_pd(owner_values(x, vi, pw[2]), xj);
       dys[h] = _mm512_sub_pd(owner_values(y, vi, pw[2]), yj);
@@ -228,12 +220,10 @@ void load_owner_motion(const ParticleStore& s, int padded, ContactBatch& b) {
   const double* __restrict vx = s.vx.data();
   const double* __restrict vy = s.vy.data();
   const double* __restrict w = s.omega.data();
-#if defined(__AVX512F__) && defined(__AVX512BW__) && defined(__AVX512VL__)
+#if SILODEM_AVX512
   const auto n = static_cast<Index>(s.size());
+  using avx512::gather8;
   const __m512d zero = _mm512_setzero_pd();
-  const auto gather = [&](__m256i idx, const double* base) {
-    return _mm512_mask_i32gather_pd(zero, 0xff, idx, base, 8);
-  };
   for (int c = 0; c < padded; c += kLanes) {
     const __m256i vi = _mm256_load_si256(reinterpret_cast<const __m256i*>(b.i + c));
     // Two windows of 8 from the first owner (kept inside the store).
@@ -251,9 +241,9 @@ void load_owner_motion(const ParticleStore& s, int padded, ContactBatch& b) {
       my = pick(vy);
       if constexpr (Friction) mw = pick(w);
     } else {
-      mx = gather(vi, vx);
-      my = gather(vi, vy);
-      if constexpr (Friction) mw = gather(vi, w);
+      mx = gather8(vi, vx);
+      my = gather8(vi, vy);
+      if constexpr (Friction) mw = gather8(vi, w);
     }
     _mm512_store_pd(b.vxi + c, mx);
     _mm512_store_pd(b.vyi + c, my);
