@@ -136,13 +136,16 @@ void NeighborList::filter_from(const NeighborList& c, const ParticleStore& s, do
 #endif
   for (auto* v : {&partner, &pair_owner, &source}) v->resize(pairs);
   for (auto* v : {&meff, &radius_j, &hist_x, &hist_y}) v->resize(pairs);
-  // Rows from the marks.
+  // Rows from the entries' sources, which increase with the entry (a merge with the
+  // candidates' rows; the sources were just written, the marks would be read cold).
   row_begin.resize(rows + 1);
-  row_begin[0] = 0;
-  for (std::size_t r = 0; r < rows; ++r) {
-    Index kept = 0;
-    for (Index k = c.row_begin[r]; k < c.row_begin[r + 1]; ++k) kept += keep_marks[k];
-    row_begin[r + 1] = row_begin[r] + kept;
+  const Index* __restrict src = source.data();
+  const Index* __restrict crow = c.row_begin.data();
+  const auto n_near = static_cast<Index>(pairs);
+  Index q = 0;
+  for (std::size_t r = 0; r <= rows; ++r) {
+    while (q < n_near && src[q] < crow[r]) ++q;
+    row_begin[r] = q;
   }
   refresh_group_windows(s.size(), parallel);
   refresh_block_work();
