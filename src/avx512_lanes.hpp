@@ -24,12 +24,14 @@ inline __m256i half(__m512i v, int h) {
 inline int min8(__m256i v) {
   v = _mm256_min_epi32(v, _mm256_permute2x128_si256(v, v, 1));
   v = _mm256_min_epi32(v, _mm256_shuffle_epi32(v, _MM_SHUFFLE(1, 0, 3, 2)));
-  return _mm256_cvtsi256_si32(_mm256_min_epi32(v, _mm256_shuffle_epi32(v, _MM_SHUFFLE(2, 3, 0, 1))));
+  return _mm256_cvtsi256_si32(
+      _mm256_min_epi32(v, _mm256_shuffle_epi32(v, _MM_SHUFFLE(2, 3, 0, 1))));
 }
 inline int max8(__m256i v) {
   v = _mm256_max_epi32(v, _mm256_permute2x128_si256(v, v, 1));
   v = _mm256_max_epi32(v, _mm256_shuffle_epi32(v, _MM_SHUFFLE(1, 0, 3, 2)));
-  return _mm256_cvtsi256_si32(_mm256_max_epi32(v, _mm256_shuffle_epi32(v, _MM_SHUFFLE(2, 3, 0, 1))));
+  return _mm256_cvtsi256_si32(
+      _mm256_max_epi32(v, _mm256_shuffle_epi32(v, _MM_SHUFFLE(2, 3, 0, 1))));
 }
 
 /// 0, 1, ..., 15.

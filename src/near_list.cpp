@@ -84,8 +84,7 @@ Index place_avx512(const FilterStreams& f, Index k0, Index k1, Index q, double r
                          _mm512_cmp_pd_mask(_mm512_loadu_pd(f.chy + kh), zero, _CMP_NEQ_UQ);
       keep |= static_cast<__mmask16>(m) << (8 * h);
     }
-    _mm_storeu_si128(reinterpret_cast<__m128i*>(f.marks + k),
-                     _mm_maskz_set1_epi8(keep, 1));
+    _mm_storeu_si128(reinterpret_cast<__m128i*>(f.marks + k), _mm_maskz_set1_epi8(keep, 1));
     _mm512_storeu_si512(f.pi + q, _mm512_maskz_compress_epi32(keep, vi16));
     _mm512_storeu_si512(f.pj + q, _mm512_maskz_compress_epi32(keep, vj16));
     _mm512_storeu_si512(f.src + q, _mm512_maskz_compress_epi32(
@@ -121,12 +120,11 @@ void NeighborList::filter_from(const NeighborList& c, const ParticleStore& s, do
   for (auto* v : {&partner, &pair_owner, &source}) v->resize(room);
   for (auto* v : {&meff, &radius_j, &hist_x, &hist_y}) v->resize(room);
   keep_marks.resize(c.num_pairs());
-  const FilterStreams f{s.x.data(),          s.y.data(),        s.radius.data(),
-                        c.pair_owner.data(), c.partner.data(),  c.meff.data(),
-                        c.radius_j.data(),   c.hist_x.data(),   c.hist_y.data(),
-                        pair_owner.data(),   partner.data(),    source.data(),
-                        meff.data(),         radius_j.data(),   hist_x.data(),
-                        hist_y.data(),       keep_marks.data()};
+  const FilterStreams f{s.x.data(),       s.y.data(),        s.radius.data(),   c.pair_owner.data(),
+                        c.partner.data(), c.meff.data(),     c.radius_j.data(), c.hist_x.data(),
+                        c.hist_y.data(),  pair_owner.data(), partner.data(),    source.data(),
+                        meff.data(),      radius_j.data(),   hist_x.data(),     hist_y.data(),
+                        keep_marks.data()};
   // An infinite reach keeps everything (inf * inf compares as larger than any distance).
   // One pass on one thread: it runs once per near_skin / 2 of motion, not every step.
 #if SILODEM_AVX512

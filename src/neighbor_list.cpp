@@ -1,8 +1,8 @@
 #include "neighbor_list.hpp"
 
-#include "avx512_lanes.hpp"
-
 #include <algorithm>
+
+#include "avx512_lanes.hpp"
 
 namespace silodem {
 
@@ -116,8 +116,10 @@ void NeighborList::refresh_group_windows(std::size_t n, bool parallel) {
         const Index a = std::min(min8(vj), last_start);
         const Index c = std::max<Index>(max8(vj) - (W - 1), 0);
         const __m256i w = _mm256_set1_epi32(W);
-        const __mmask8 in_a = _mm256_cmplt_epu32_mask(_mm256_sub_epi32(vj, _mm256_set1_epi32(a)), w);
-        const __mmask8 in_c = _mm256_cmplt_epu32_mask(_mm256_sub_epi32(vj, _mm256_set1_epi32(c)), w);
+        const __mmask8 in_a =
+            _mm256_cmplt_epu32_mask(_mm256_sub_epi32(vj, _mm256_set1_epi32(a)), w);
+        const __mmask8 in_c =
+            _mm256_cmplt_epu32_mask(_mm256_sub_epi32(vj, _mm256_set1_epi32(c)), w);
         if ((in_a | in_c) == 0xff) g[0] = a, g[1] = c;
         const Index olo = min8(vo);
         if (max8(vo) - olo < W) g[2] = std::min(olo, last_start);
@@ -157,10 +159,9 @@ std::size_t NeighborList::bytes() const {
   auto b = [](const auto& v) { return v.capacity() * sizeof(v[0]); };
   std::size_t colours = 0;
   for (const auto& c : colour_blocks) colours += b(c);
-  return b(owner) + b(row_begin) + b(partner) + b(pair_owner) + b(meff) + b(radius_j) +
-         b(hist_x) + b(hist_y) + b(source) + b(keep_marks) + b(group_windows) +
-         b(block_window_begin) + b(block_row_begin) +
-         colours;
+  return b(owner) + b(row_begin) + b(partner) + b(pair_owner) + b(meff) + b(radius_j) + b(hist_x) +
+         b(hist_y) + b(source) + b(keep_marks) + b(group_windows) + b(block_window_begin) +
+         b(block_row_begin) + colours;
 }
 
 void NeighborList::build(const CellGrid& grid, const CellSort& cells, const ParticleStore& store,
