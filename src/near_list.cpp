@@ -37,7 +37,7 @@ inline bool near_entry(const FilterStreams& f, Index k, double reach) {
   const Index i = f.ci[k], j = f.cj[k];
   const double dx = f.x[i] - f.x[j], dy = f.y[i] - f.y[j];
   const double cut = f.rad[i] + f.crj[k] + reach;
-  return dx * dx + dy * dy < cut * cut || f.chx[k] != 0.0 || f.chy[k] != 0.0;
+  return closer_than(dx, dy, cut) || f.chx[k] != 0.0 || f.chy[k] != 0.0;
 }
 
 /// Copies the kept candidates of [k0, k1) to the near list from entry q on; returns the

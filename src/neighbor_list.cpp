@@ -147,7 +147,7 @@ bool NeighborList::touches(std::size_t k, const ParticleStore& s) const {
   const Index i = pair_owner[k], j = partner[k];
   const double dx = s.x[i] - s.x[j], dy = s.y[i] - s.y[j];
   const double radsum = s.radius[i] + radius_j[k];
-  return dx * dx + dy * dy < radsum * radsum;
+  return closer_than(dx, dy, radsum);
 }
 
 std::array<double, 2> NeighborList::history(Index i, Index j) const {

@@ -10,6 +10,12 @@
 
 namespace silodem {
 
+/// Whether two centres (dx, dy) apart are closer than `cut`: with cut = R_i + R_j the contact
+/// test of the pair pass (touching exactly is no contact), with a reach added the near list's.
+inline bool closer_than(double dx, double dy, double cut) {
+  return dx * dx + dy * dy < cut * cut;
+}
+
 /// Half Verlet list with per-pair tangential history, stored row by row in cell-key order.
 ///
 /// A pair (i, j) is listed once, in the row of the particle whose cell comes first in the
@@ -45,7 +51,7 @@ class NeighborList {
   // filter_from's marks of the candidates it keeps (kept to reuse the memory).
   std::vector<std::uint8_t> keep_marks;
   // Estimated cost of each block's pair pass (entries + 3 per entry with a history, at the
-  // last build or refresh): the threads' runs are balanced on it.
+  // last build, filter or refresh): the threads' runs are balanced on it.
   std::vector<long> block_work;
 
   std::size_t num_rows() const { return owner.size(); }

@@ -186,7 +186,7 @@ int select_contacts(const ParticleStore& s, NeighborList& list, Index k0, Index 
     const Index i = owner[k], j = partner[k];
     const double dx = x[i] - x[j], dy = y[i] - y[j];
     const double radsum = rad[i] + rad_j[k];
-    const bool t = dx * dx + dy * dy < radsum * radsum;
+    const bool t = closer_than(dx, dy, radsum);
     if (!t) {
       hx[k] = 0.0;
       hy[k] = 0.0;
