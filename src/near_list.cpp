@@ -2,6 +2,10 @@
 // by half the near skin (NeighborList::filter_from, return_history).
 #include <algorithm>
 #include <cstdint>
+#include <span>
+#if defined(__AVX2__) && defined(__BMI2__)
+#include <immintrin.h>
+#endif
 
 #include "avx512_lanes.hpp"
 #include "neighbor_list.hpp"
@@ -119,7 +123,8 @@ void NeighborList::filter_from(const NeighborList& c, const ParticleStore& s, do
   const std::size_t room = c.num_pairs() + kSlack;
   for (auto* v : {&partner, &pair_owner, &source}) v->resize(room);
   for (auto* v : {&meff, &radius_j, &hist_x, &hist_y}) v->resize(room);
-  keep_marks.resize(c.num_pairs());
+  // Slack: fill_rows reads the marks in whole vectors.
+  keep_marks.resize(c.num_pairs() + kMarkSlack);
   const FilterStreams f{s.x.data(),       s.y.data(),        s.radius.data(),   c.pair_owner.data(),
                         c.partner.data(), c.meff.data(),     c.radius_j.data(), c.hist_x.data(),
                         c.hist_y.data(),  pair_owner.data(), partner.data(),    source.data(),
@@ -134,19 +139,32 @@ void NeighborList::filter_from(const NeighborList& c, const ParticleStore& s, do
 #endif
   for (auto* v : {&partner, &pair_owner, &source}) v->resize(pairs);
   for (auto* v : {&meff, &radius_j, &hist_x, &hist_y}) v->resize(pairs);
-  // Rows from the entries' sources, which increase with the entry (a merge with the
-  // candidates' rows; the sources were just written, the marks would be read cold).
-  row_begin.resize(rows + 1);
-  const Index* __restrict src = source.data();
-  const Index* __restrict crow = c.row_begin.data();
-  const auto n_near = static_cast<Index>(pairs);
-  Index q = 0;
-  for (std::size_t r = 0; r <= rows; ++r) {
-    while (q < n_near && src[q] < crow[r]) ++q;
-    row_begin[r] = q;
-  }
+  fill_rows(c.row_begin, rows);
   refresh_group_windows(s.size(), parallel);
   refresh_block_work();
+}
+
+void NeighborList::fill_rows(std::span<const Index> crow, std::size_t rows) {
+  row_begin.resize(rows + 1);
+  const std::uint8_t* __restrict m = keep_marks.data();
+  Index q = 0;
+  for (std::size_t r = 0; r < rows; ++r) {
+    row_begin[r] = q;
+    const Index k0 = crow[r], len = crow[r + 1] - k0;
+#if defined(__AVX2__) && defined(__BMI2__)
+    // The kept marks of the row's (at most 32) candidates in one load, counted as bits: no
+    // branch per entry or row (the rows hold about 2 candidates each).
+    if (len <= static_cast<Index>(kMarkSlack)) {
+      const __m256i v = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(m + k0));
+      const auto kept = static_cast<std::uint32_t>(
+          _mm256_movemask_epi8(_mm256_cmpgt_epi8(v, _mm256_setzero_si256())));
+      q += __builtin_popcount(_bzhi_u32(kept, static_cast<unsigned>(len)));
+      continue;
+    }
+#endif
+    for (Index k = k0; k < k0 + len; ++k) q += m[k];
+  }
+  row_begin[rows] = q;
 }
 
 void NeighborList::return_history(NeighborList& c) const {

@@ -23,11 +23,11 @@ inline bool closer_than(double dx, double dy, double cut) {
 /// The history (hist_x, hist_y) of a row-i entry is s seen from i (n points from j to i).
 class NeighborList {
  public:
-  std::vector<Index> owner;      // storage index of the particle of each row
-  std::vector<Index> row_begin;  // entries of row p are [row_begin[p], row_begin[p + 1])
-  std::vector<Index> partner;    // storage index of j
-  std::vector<Index> pair_owner; // storage index of i (the row's owner), per entry
-  std::vector<double> meff;      // LAMMPS effective mass of the pair (constant per pair)
+  std::vector<Index> owner;       // storage index of the particle of each row
+  std::vector<Index> row_begin;   // entries of row p are [row_begin[p], row_begin[p + 1])
+  std::vector<Index> partner;     // storage index of j
+  std::vector<Index> pair_owner;  // storage index of i (the row's owner), per entry
+  std::vector<double> meff;       // LAMMPS effective mass of the pair (constant per pair)
   // Radius of j, per entry: a contiguous load in the force pass instead of a gather (the
   // row owner's comes from its particle, which the pass loads through a window).
   std::vector<double> radius_j;
@@ -42,7 +42,7 @@ class NeighborList {
   using GroupWindows = std::array<Index, 3>;  // partners' first and second window, owners'
   std::vector<GroupWindows> group_windows;
   std::vector<Index> block_window_begin;
-  std::vector<Index> block_row_begin;                          // rows of block b
+  std::vector<Index> block_row_begin;                                 // rows of block b
   std::array<std::vector<int>, CellGrid::kNumColours> colour_blocks;  // non-empty blocks
   bool rows_in_storage_order = false;  // owner[r] == r for every row (store in cell order)
   // For a near list (filter_from): the entry of the candidate list each entry was copied
@@ -72,6 +72,10 @@ class NeighborList {
   /// farther than reach from touching and has no history. An infinite reach keeps them all.
   void filter_from(const NeighborList& candidates, const ParticleStore& store, double reach,
                    bool parallel = true);
+  /// The near list's rows from its keep_marks and the candidates' rows `crow` (rows + 1).
+  void fill_rows(std::span<const Index> crow, std::size_t rows);
+  /// Bytes of keep_marks past the candidates (fill_rows reads whole vectors of marks).
+  static constexpr std::size_t kMarkSlack = 32;
   /// Writes this near list's history back into the candidates it was filtered from; their
   /// entries that it does not hold get zero.
   void return_history(NeighborList& candidates) const;
