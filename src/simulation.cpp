@@ -14,6 +14,7 @@
 
 #include "integrator.hpp"
 #include "pair_forces.hpp"
+#include "team_gather.hpp"
 #include "team_loop.hpp"
 #include "thread_blocks.hpp"
 
@@ -211,8 +212,8 @@ void Simulation::predict_next_drift_team(const WatchLines& lines) {
   if (t == 0) next_drift_ = next;
 }
 
-void Simulation::fused_sweep_team(bool pending, const WatchLines& lines,
-                                  std::span<const double> shares) {
+DriftReport Simulation::fused_sweep_team(bool pending, const WatchLines& lines,
+                                         std::span<const double> shares) {
   const HookeParams& p = params_.contact;
   const double g = gravity();
   const int nblocks = static_cast<int>(list_.block_row_begin.size()) - 1;
@@ -252,8 +253,7 @@ void Simulation::fused_sweep_team(bool pending, const WatchLines& lines,
   // The sweep's own time, before the closing wait: what this thread's share cost it.
   balance_.record(t, run_work(list_, run),
                   std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
-  next = reduce_report_team(next);
-  if (t == 0) next_drift_ = next;
+  return next;
 }
 
 bool Simulation::must_rebuild(const DriftReport& r) const {
@@ -305,7 +305,7 @@ Step Simulation::run_fused(Step max_steps, const std::function<bool()>& between)
   if (!next_step_fuses()) return 0;
   const WatchLines lines = watch_lines();
   Step done = 0;
-  // Written by one thread between two barriers, read by all after the second.
+  // Written by thread 0 in the gather's body, read by all after it (TeamGather).
   bool more = true;
   bool pending = kick_pending_;
   DriftReport drift = begin_fused_step();
@@ -313,8 +313,9 @@ Step Simulation::run_fused(Step max_steps, const std::function<bool()>& between)
   const std::vector<double>& shares = balance_.shares(parallel ? omp_get_max_threads() : 1);
   run_team(parallel, [&] {
     while (more) {
-      fused_sweep_team(pending, lines, shares);
-      team_single([&] {
+      const DriftReport mine = fused_sweep_team(pending, lines, shares);
+      TeamGather<DriftReport>::run(mine, merge_reports, [&](const DriftReport& next) {
+        next_drift_ = next;
         balance_.update();
         end_fused_step(drift);
         ++done;

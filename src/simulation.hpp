@@ -168,9 +168,11 @@ class Simulation {
   /// fused_sweep_team.
   DriftReport begin_fused_step();
   void end_fused_step(const DriftReport& drift);
-  /// The fused step's team function (block_sweep.hpp); the next step's report into
-  /// next_drift_. Thread s takes the fraction shares[s] of the blocks' work.
-  void fused_sweep_team(bool pending, const WatchLines& lines, std::span<const double> shares);
+  /// The fused step's team function (block_sweep.hpp): returns this thread's part of the next
+  /// step's report (run_fused gathers them). Thread s takes the fraction shares[s] of the
+  /// blocks' work.
+  DriftReport fused_sweep_team(bool pending, const WatchLines& lines,
+                               std::span<const double> shares);
 
   /// Applies the deferred second half-kick, if any (logically const: completes the step).
   void finish_kick() const;
