@@ -17,3 +17,7 @@ target_compile_definitions(silodem_param_ab PRIVATE SILODEM_SOURCE_DIR="${CMAKE_
 
 add_executable(silodem_cache_latency_bench cache_latency_bench.cpp)
 target_link_libraries(silodem_cache_latency_bench PRIVATE benchmark::benchmark)
+
+find_package(Threads REQUIRED)
+add_executable(silodem_core_latency_bench core_latency_bench.cpp)
+target_link_libraries(silodem_core_latency_bench PRIVATE CLI11::CLI11 Threads::Threads)

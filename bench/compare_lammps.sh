@@ -69,6 +69,14 @@ silodem_ns() {  # threads [pin prefix...] -> ns per particle-step (wall clock)
 }
 
 echo "machine: $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | xargs), $(nproc --all) cores; date: $(date -u +%Y-%m-%dT%H:%MZ)"
+# The 2-thread step slows when the cores are far apart (the VM's vCPUs move on the host):
+# their round trip, before and after the runs.
+core_latency() {
+  local probe="$build/bench/silodem_core_latency_bench"
+  [ "$(nproc)" -ge 2 ] && [ -x "$probe" ] && echo "core round trip $1: $("$probe" | sed -n 's/^core_round_trip_ns=\([0-9]*\).*/\1/p') ns"
+  return 0
+}
+core_latency before
 echo "scene: $data ($particles particles), $steps steps, dt 2.5e-5"
 declare -A best ratios
 keep_best() {  # key value
@@ -107,6 +115,7 @@ for r in $(seq 1 "$repeats"); do
     keep_ratio "np1/s1@$c" "$l" "$s"
   done
 done
+core_latency after
 echo "best of $repeats (ns per particle-step), and the median over the repeats of each pair's ratio:"
 for t in $threads; do
   printf "  threads/ranks=%s  lammps %s  silodem %s  lammps(np=1)/silodem = %.2fx  lammps(np=%s)/silodem = %.2fx\n" \
