@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cstdint>
 #include <span>
+#include <vector>
 #if defined(__AVX2__) && defined(__BMI2__)
 #include <immintrin.h>
 #endif
@@ -107,46 +108,14 @@ Index place_avx512(const FilterStreams& f, Index k0, Index k1, Index q, double r
 }
 #endif
 
-}  // namespace
+/// Bytes of the marks past the candidates (rows_from_marks reads whole vectors of them).
+constexpr std::size_t kMarkSlack = 32;
 
-void NeighborList::filter_from(const NeighborList& c, const ParticleStore& s, double reach,
-                               bool parallel) {
-  owner = c.owner;
-  block_row_begin = c.block_row_begin;
-  colour_blocks = c.colour_blocks;
-  rows_in_storage_order = c.rows_in_storage_order;
-  const std::size_t rows = c.num_rows();
-  const auto all = static_cast<Index>(c.num_pairs());
-  // Room for all the candidates and 16 more (the compaction stores whole vectors), reserved
-  // once per build: refilters then allocate nothing.
-  constexpr std::size_t kSlack = 16;
-  const std::size_t room = c.num_pairs() + kSlack;
-  for (auto* v : {&partner, &pair_owner, &source}) v->resize(room);
-  for (auto* v : {&meff, &radius_j, &hist_x, &hist_y}) v->resize(room);
-  // Slack: fill_rows reads the marks in whole vectors.
-  keep_marks.resize(c.num_pairs() + kMarkSlack);
-  const FilterStreams f{s.x.data(),       s.y.data(),        s.radius.data(),   c.pair_owner.data(),
-                        c.partner.data(), c.meff.data(),     c.radius_j.data(), c.hist_x.data(),
-                        c.hist_y.data(),  pair_owner.data(), partner.data(),    source.data(),
-                        meff.data(),      radius_j.data(),   hist_x.data(),     hist_y.data(),
-                        keep_marks.data()};
-  // An infinite reach keeps everything (inf * inf compares as larger than any distance).
-  // One pass on one thread: it runs once per near_skin / 2 of motion, not every step.
-#if SILODEM_AVX512
-  const auto pairs = static_cast<std::size_t>(place_avx512(f, 0, all, 0, reach));
-#else
-  const auto pairs = static_cast<std::size_t>(place_scalar(f, 0, all, 0, reach));
-#endif
-  for (auto* v : {&partner, &pair_owner, &source}) v->resize(pairs);
-  for (auto* v : {&meff, &radius_j, &hist_x, &hist_y}) v->resize(pairs);
-  fill_rows(c.row_begin, rows);
-  refresh_group_windows(s.size(), parallel);
-  refresh_block_work();
-}
-
-void NeighborList::fill_rows(std::span<const Index> crow, std::size_t rows) {
+/// The near list's rows from the marks of the candidates it kept and the candidates' rows
+/// `crow` (rows + 1 of them) into row_begin.
+void rows_from_marks(const std::uint8_t* __restrict m, std::span<const Index> crow,
+                     std::size_t rows, std::vector<Index>& row_begin) {
   row_begin.resize(rows + 1);
-  const std::uint8_t* __restrict m = keep_marks.data();
   Index q = 0;
   for (std::size_t r = 0; r < rows; ++r) {
     row_begin[r] = q;
@@ -165,6 +134,43 @@ void NeighborList::fill_rows(std::span<const Index> crow, std::size_t rows) {
     for (Index k = k0; k < k0 + len; ++k) q += m[k];
   }
   row_begin[rows] = q;
+}
+
+}  // namespace
+
+void NeighborList::filter_from(const NeighborList& c, const ParticleStore& s, double reach,
+                               bool parallel) {
+  owner = c.owner;
+  block_row_begin = c.block_row_begin;
+  colour_blocks = c.colour_blocks;
+  rows_in_storage_order = c.rows_in_storage_order;
+  const std::size_t rows = c.num_rows();
+  const auto all = static_cast<Index>(c.num_pairs());
+  // Room for all the candidates and 16 more (the compaction stores whole vectors), reserved
+  // once per build: refilters then allocate nothing.
+  constexpr std::size_t kSlack = 16;
+  const std::size_t room = c.num_pairs() + kSlack;
+  for (auto* v : {&partner, &pair_owner, &source}) v->resize(room);
+  for (auto* v : {&meff, &radius_j, &hist_x, &hist_y}) v->resize(room);
+  // Slack: rows_from_marks reads the marks in whole vectors.
+  keep_marks.resize(c.num_pairs() + kMarkSlack);
+  const FilterStreams f{s.x.data(),       s.y.data(),        s.radius.data(),   c.pair_owner.data(),
+                        c.partner.data(), c.meff.data(),     c.radius_j.data(), c.hist_x.data(),
+                        c.hist_y.data(),  pair_owner.data(), partner.data(),    source.data(),
+                        meff.data(),      radius_j.data(),   hist_x.data(),     hist_y.data(),
+                        keep_marks.data()};
+  // An infinite reach keeps everything (inf * inf compares as larger than any distance).
+  // One pass on one thread: it runs once per near_skin / 2 of motion, not every step.
+#if SILODEM_AVX512
+  const auto pairs = static_cast<std::size_t>(place_avx512(f, 0, all, 0, reach));
+#else
+  const auto pairs = static_cast<std::size_t>(place_scalar(f, 0, all, 0, reach));
+#endif
+  for (auto* v : {&partner, &pair_owner, &source}) v->resize(pairs);
+  for (auto* v : {&meff, &radius_j, &hist_x, &hist_y}) v->resize(pairs);
+  rows_from_marks(keep_marks.data(), c.row_begin, rows, row_begin);
+  refresh_group_windows(s.size(), parallel);
+  refresh_block_work();
 }
 
 void NeighborList::return_history(NeighborList& c) const {

@@ -72,10 +72,6 @@ class NeighborList {
   /// farther than reach from touching and has no history. An infinite reach keeps them all.
   void filter_from(const NeighborList& candidates, const ParticleStore& store, double reach,
                    bool parallel = true);
-  /// The near list's rows from its keep_marks and the candidates' rows `crow` (rows + 1).
-  void fill_rows(std::span<const Index> crow, std::size_t rows);
-  /// Bytes of keep_marks past the candidates (fill_rows reads whole vectors of marks).
-  static constexpr std::size_t kMarkSlack = 32;
   /// Writes this near list's history back into the candidates it was filtered from; their
   /// entries that it does not hold get zero.
   void return_history(NeighborList& candidates) const;

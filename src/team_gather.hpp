@@ -18,7 +18,8 @@ namespace silodem {
 /// apart for a round trip, bench/RESULTS.md). If body throws, every thread leaves the team's
 /// body together and run_team rethrows the error, as after team_single. A team of more than
 /// kSlots threads gathers through the team's barriers instead (merge then in arrival order:
-/// it must not depend on the order there, as max and integer sums do not).
+/// it must not depend on the order there, as max and integer sums do not). One team at a
+/// time per T, as for TeamBarrier::shared(): the slots are shared by the process.
 template <class T, int kSlots = 256>
 class TeamGather {
  public:
