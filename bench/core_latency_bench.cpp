@@ -2,8 +2,8 @@
 // counter back and forth through two atomics on their own lines. The fused step's threads
 // meet a few times per step (marks, the end-of-step gather), and the run-boundary blocks'
 // data cross between them, so the 2-thread step slows when this rises: on the benchmark VM
-// it has read 90-160 ns at times and 500-600 ns at others (the host places the vCPUs), within
-// minutes, while one thread's speed stays the same (bench/RESULTS.md). Prints the median of
+// it has read about 100 ns at times and about 500 ns at others (the host places the vCPUs),
+// switching within minutes, while one thread's speed stays the same (bench/RESULTS.md). Prints the median of
 // the batches' mean round trips; bench/compare_lammps.sh prints it before and after its runs.
 //
 //   silodem_core_latency_bench [--cpus "0 1"] [--trips N] [--batches B]

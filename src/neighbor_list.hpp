@@ -48,7 +48,8 @@ class NeighborList {
   // For a near list (filter_from): the entry of the candidate list each entry was copied
   // from; empty for a list built from the cells.
   std::vector<Index> source;
-  // filter_from's marks of the candidates it keeps (kept to reuse the memory).
+  // filter_from's marks of the candidates it keeps (kept to reuse the memory), with a few
+  // bytes of slack past them: its row count reads them a whole vector at a time.
   std::vector<std::uint8_t> keep_marks;
   // Estimated cost of each block's pair pass (entries + 3 per entry with a history, at the
   // last build, filter or refresh): the threads' runs are balanced on it.
