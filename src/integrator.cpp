@@ -160,14 +160,7 @@ DriftReport reduce_report_team(const DriftReport& mine) {
   if (nt == 1) return mine;
   if (nt > kMaxTeam) {
     // A team larger than the slots: combine under a lock (rare, slower).
-    static DriftReport shared;
-    team_single([] { shared = DriftReport{}; });
-#pragma omp critical(silodem_drift_report)
-    shared = merge_reports(shared, mine);
-    team_barrier();
-    const DriftReport all = shared;
-    team_barrier();
-    return all;
+    return team_reduce_by_barrier(mine, merge_reports);
   }
   // Every thread enters between the same two barriers: it sees the same generation.
   PartialReport* slots = g_partial[TeamBarrier::shared().generation() & 1u];

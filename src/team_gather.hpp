@@ -32,7 +32,8 @@ class TeamGather {
     }
     if (nt > kSlots) {
       // More threads than slots (rare): through the team's barriers.
-      gather_by_barrier(mine, merge, body);
+      const T all = team_reduce_by_barrier(mine, merge);
+      team_single([&] { body(all); });
       return;
     }
     // Every thread enters with the same `go` (thread 0 moves it only after all arrived).
@@ -61,16 +62,6 @@ class TeamGather {
   }
 
  private:
-  template <class Merge, class Body>
-  static void gather_by_barrier(const T& mine, Merge&& merge, Body&& body) {
-    static T shared;
-    team_single([] { shared = T{}; });
-#pragma omp critical(silodem_team_gather)
-    shared = merge(shared, mine);
-    team_barrier();  // every value merged before the body reads them
-    team_single([&] { body(shared); });
-  }
-
   struct alignas(64) Slot {
     T value{};
     std::atomic<long> round{0};

@@ -89,4 +89,20 @@ void team_single(Body&& body) {
   if (detail::team_error()) throw detail::TeamAbort{};
 }
 
+/// The merge of every thread's `mine` (merge(a, b) from T{}), the same on every thread, through
+/// the team's barriers: for teams too large for the slotted reductions. The merge order is
+/// the arrival order, so merge must not depend on it (max, integer sums). One team at a time
+/// per T (the partial result is shared by the process).
+template <class T, class Merge>
+T team_reduce_by_barrier(const T& mine, Merge&& merge) {
+  static T shared;
+  team_single([] { shared = T{}; });
+#pragma omp critical(silodem_team_reduce)
+  shared = merge(shared, mine);
+  team_barrier();
+  const T all = shared;
+  team_barrier();  // all have read it before the next call resets it
+  return all;
+}
+
 }  // namespace silodem
