@@ -1,5 +1,7 @@
 // The near list: the entries of the Verlet list that can touch before the grains move again
-// by half the near skin (NeighborList::filter_from, return_history).
+// by half the near skin (NeighborList::filter_team).
+#include <omp.h>
+
 #include <algorithm>
 #include <cstdint>
 #include <span>
@@ -10,6 +12,7 @@
 
 #include "avx512_lanes.hpp"
 #include "neighbor_list.hpp"
+#include "team_loop.hpp"
 
 namespace silodem {
 
@@ -45,12 +48,22 @@ inline bool near_entry(const FilterStreams& f, Index k, double reach) {
   return closer_than(dx, dy, cut) || f.chx[k] != 0.0 || f.chy[k] != 0.0;
 }
 
-/// Copies the kept candidates of [k0, k1) to the near list from entry q on; returns the
-/// entry after the last one written. Branch-free: every candidate is written, and kept by
-/// advancing (the write past the last kept entry lands in the list's slack element).
-Index place_scalar(const FilterStreams& f, Index k0, Index k1, Index q, double reach) {
+/// Marks the candidates of [k0, k1) that are kept (1) or not (0); returns how many are kept.
+Index mark_scalar(const FilterStreams& f, Index k0, Index k1, double reach) {
+  Index kept = 0;
   for (Index k = k0; k < k1; ++k) {
     const bool keep = near_entry(f, k, reach);
+    f.marks[k] = keep ? 1 : 0;
+    kept += keep ? 1 : 0;
+  }
+  return kept;
+}
+
+/// Copies the marked candidates of [k0, k1) to the near list's entries [q, q_end) (as many
+/// as are marked). Branch-free: every candidate is written, and kept by advancing; the loop
+/// ends once all are there, so that nothing lands past q_end.
+void compact_scalar(const FilterStreams& f, Index k0, Index k1, Index q, Index q_end) {
+  for (Index k = k0; k < k1 && q < q_end; ++k) {
     f.pi[q] = f.ci[k];
     f.pj[q] = f.cj[k];
     f.pm[q] = f.cm[k];
@@ -58,66 +71,119 @@ Index place_scalar(const FilterStreams& f, Index k0, Index k1, Index q, double r
     f.phx[q] = f.chx[k];
     f.phy[q] = f.chy[k];
     f.src[q] = k;
-    f.marks[k] = keep ? 1 : 0;
-    q += keep ? 1 : 0;
+    q += f.marks[k];
+  }
+}
+
+/// Both in one pass, from entry q on; returns the entry after the last one kept. The write
+/// past it lands in the list's slack or in the next thread's part, which that thread
+/// writes later (filter_team).
+Index place_scalar(const FilterStreams& f, Index k0, Index k1, Index q, double reach) {
+  for (Index k = k0; k < k1; ++k) {
+    f.marks[k] = near_entry(f, k, reach) ? 1 : 0;
+    compact_scalar(f, k, k + 1, q, q + 1);
+    q += f.marks[k];
   }
   return q;
 }
 
 #if SILODEM_AVX512
-/// The same 16 candidates at a time (the pair pass's selection, compacting by mask).
-Index place_avx512(const FilterStreams& f, Index k0, Index k1, Index q, double reach) {
+/// Which of the 16 candidates from k are kept (the pair pass's selection).
+inline __mmask16 keep16(const FilterStreams& f, Index k, double reach) {
   using avx512::gather8, avx512::half;
   const __m512d zero = _mm512_setzero_pd();
-  const __m512i lane16 = avx512::lane16();
   const __m512d vreach = _mm512_set1_pd(reach);
-  Index k = k0;
-  for (; k + 16 <= k1; k += 16) {
-    const __m512i vi16 = _mm512_loadu_si512(f.ci + k);
-    const __m512i vj16 = _mm512_loadu_si512(f.cj + k);
-    __mmask16 keep = 0;
-    for (int h = 0; h < 2; ++h) {
-      const __m256i vi = half(vi16, h), vj = half(vj16, h);
-      const Index kh = k + 8 * h;
-      const __m512d dx = _mm512_sub_pd(gather8(vi, f.x), gather8(vj, f.x));
-      const __m512d dy = _mm512_sub_pd(gather8(vi, f.y), gather8(vj, f.y));
-      const __m512d cut =
-          _mm512_add_pd(_mm512_add_pd(gather8(vi, f.rad), _mm512_loadu_pd(f.crj + kh)), vreach);
-      const __m512d rsq = _mm512_add_pd(_mm512_mul_pd(dx, dx), _mm512_mul_pd(dy, dy));
-      const __mmask8 m = _mm512_cmp_pd_mask(rsq, _mm512_mul_pd(cut, cut), _CMP_LT_OQ) |
-                         _mm512_cmp_pd_mask(_mm512_loadu_pd(f.chx + kh), zero, _CMP_NEQ_UQ) |
-                         _mm512_cmp_pd_mask(_mm512_loadu_pd(f.chy + kh), zero, _CMP_NEQ_UQ);
-      keep |= static_cast<__mmask16>(m) << (8 * h);
-    }
-    _mm_storeu_si128(reinterpret_cast<__m128i*>(f.marks + k), _mm_maskz_set1_epi8(keep, 1));
-    _mm512_storeu_si512(f.pi + q, _mm512_maskz_compress_epi32(keep, vi16));
-    _mm512_storeu_si512(f.pj + q, _mm512_maskz_compress_epi32(keep, vj16));
-    _mm512_storeu_si512(f.src + q, _mm512_maskz_compress_epi32(
-                                       keep, _mm512_add_epi32(_mm512_set1_epi32(k), lane16)));
-    for (int h = 0; h < 2; ++h) {
-      const auto m = static_cast<__mmask8>(keep >> (8 * h));
-      const Index kh = k + 8 * h;
-      _mm512_storeu_pd(f.pm + q, _mm512_maskz_compress_pd(m, _mm512_loadu_pd(f.cm + kh)));
-      _mm512_storeu_pd(f.prj + q, _mm512_maskz_compress_pd(m, _mm512_loadu_pd(f.crj + kh)));
-      _mm512_storeu_pd(f.phx + q, _mm512_maskz_compress_pd(m, _mm512_loadu_pd(f.chx + kh)));
-      _mm512_storeu_pd(f.phy + q, _mm512_maskz_compress_pd(m, _mm512_loadu_pd(f.chy + kh)));
-      q += __builtin_popcount(m);
-    }
+  const __m512i vi16 = _mm512_loadu_si512(f.ci + k);
+  const __m512i vj16 = _mm512_loadu_si512(f.cj + k);
+  __mmask16 keep = 0;
+  for (int h = 0; h < 2; ++h) {
+    const __m256i vi = half(vi16, h), vj = half(vj16, h);
+    const Index kh = k + 8 * h;
+    const __m512d dx = _mm512_sub_pd(gather8(vi, f.x), gather8(vj, f.x));
+    const __m512d dy = _mm512_sub_pd(gather8(vi, f.y), gather8(vj, f.y));
+    const __m512d cut =
+        _mm512_add_pd(_mm512_add_pd(gather8(vi, f.rad), _mm512_loadu_pd(f.crj + kh)), vreach);
+    const __m512d rsq = _mm512_add_pd(_mm512_mul_pd(dx, dx), _mm512_mul_pd(dy, dy));
+    const __mmask8 m = _mm512_cmp_pd_mask(rsq, _mm512_mul_pd(cut, cut), _CMP_LT_OQ) |
+                       _mm512_cmp_pd_mask(_mm512_loadu_pd(f.chx + kh), zero, _CMP_NEQ_UQ) |
+                       _mm512_cmp_pd_mask(_mm512_loadu_pd(f.chy + kh), zero, _CMP_NEQ_UQ);
+    keep |= static_cast<__mmask16>(m) << (8 * h);
   }
-  return place_scalar(f, k, k1, q, reach);
+  return keep;
+}
+
+/// Stores the kept ones of the 16 candidates from k at entry q on (compacting by mask);
+/// returns the entry after them.
+inline Index store16(const FilterStreams& f, Index k, Index q, __mmask16 keep) {
+  _mm512_storeu_si512(f.pi + q, _mm512_maskz_compress_epi32(keep, _mm512_loadu_si512(f.ci + k)));
+  _mm512_storeu_si512(f.pj + q, _mm512_maskz_compress_epi32(keep, _mm512_loadu_si512(f.cj + k)));
+  _mm512_storeu_si512(f.src + q, _mm512_maskz_compress_epi32(
+                                     keep, _mm512_add_epi32(_mm512_set1_epi32(k), avx512::lane16())));
+  for (int h = 0; h < 2; ++h) {
+    const auto m = static_cast<__mmask8>(keep >> (8 * h));
+    const Index kh = k + 8 * h;
+    _mm512_storeu_pd(f.pm + q, _mm512_maskz_compress_pd(m, _mm512_loadu_pd(f.cm + kh)));
+    _mm512_storeu_pd(f.prj + q, _mm512_maskz_compress_pd(m, _mm512_loadu_pd(f.crj + kh)));
+    _mm512_storeu_pd(f.phx + q, _mm512_maskz_compress_pd(m, _mm512_loadu_pd(f.chx + kh)));
+    _mm512_storeu_pd(f.phy + q, _mm512_maskz_compress_pd(m, _mm512_loadu_pd(f.chy + kh)));
+    q += __builtin_popcount(m);
+  }
+  return q;
+}
+
+inline void store_marks16(const FilterStreams& f, Index k, __mmask16 keep) {
+  _mm_storeu_si128(reinterpret_cast<__m128i*>(f.marks + k), _mm_maskz_set1_epi8(keep, 1));
 }
 #endif
 
+/// The three passes above, 16 candidates at a time where AVX-512 is there.
+Index mark(const FilterStreams& f, Index k0, Index k1, double reach) {
+  Index k = k0, kept = 0;
+#if SILODEM_AVX512
+  for (; k + 16 <= k1; k += 16) {
+    const __mmask16 keep = keep16(f, k, reach);
+    store_marks16(f, k, keep);
+    kept += __builtin_popcount(keep);
+  }
+#endif
+  return kept + mark_scalar(f, k, k1, reach);
+}
+
+void compact(const FilterStreams& f, Index k0, Index k1, Index q, Index q_end) {
+  Index k = k0;
+#if SILODEM_AVX512
+  // Whole vectors while they end inside [q, q_end): the next thread's entries follow.
+  for (; k + 16 <= k1 && q + 16 <= q_end; k += 16) {
+    const __m128i m = _mm_loadu_si128(reinterpret_cast<const __m128i*>(f.marks + k));
+    q = store16(f, k, q, _mm_test_epi8_mask(m, m));
+  }
+#endif
+  compact_scalar(f, k, k1, q, q_end);
+}
+
+Index place(const FilterStreams& f, Index k0, Index k1, Index q, double reach) {
+  Index k = k0;
+#if SILODEM_AVX512
+  for (; k + 16 <= k1; k += 16) {
+    const __mmask16 keep = keep16(f, k, reach);
+    store_marks16(f, k, keep);
+    q = store16(f, k, q, keep);
+  }
+#endif
+  return place_scalar(f, k, k1, q, reach);
+}
+
 /// Bytes of the marks past the candidates (rows_from_marks reads whole vectors of them).
 constexpr std::size_t kMarkSlack = 32;
+/// Entries of the near list past the candidates (the compaction stores whole vectors).
+constexpr std::size_t kEntrySlack = 16;
 
-/// The near list's rows from the marks of the candidates it kept and the candidates' rows
-/// `crow` (rows + 1 of them) into row_begin.
-void rows_from_marks(const std::uint8_t* __restrict m, std::span<const Index> crow,
-                     std::size_t rows, std::vector<Index>& row_begin) {
-  row_begin.resize(rows + 1);
-  Index q = 0;
-  for (std::size_t r = 0; r < rows; ++r) {
+/// The near list's rows [r0, r1) into row_begin, from the marks of the candidates it kept,
+/// the candidates' rows `crow` and the first row's first entry q; returns the entry after
+/// the last row.
+Index rows_from_marks(const std::uint8_t* __restrict m, std::span<const Index> crow, Index r0,
+                      Index r1, Index q, std::vector<Index>& row_begin) {
+  for (Index r = r0; r < r1; ++r) {
     row_begin[r] = q;
     const Index k0 = crow[r], len = crow[r + 1] - k0;
 #if defined(__AVX2__) && defined(__BMI2__)
@@ -133,53 +199,98 @@ void rows_from_marks(const std::uint8_t* __restrict m, std::span<const Index> cr
 #endif
     for (Index k = k0; k < k0 + len; ++k) q += m[k];
   }
-  row_begin[rows] = q;
+  return q;
 }
 
 }  // namespace
 
-void NeighborList::filter_from(const NeighborList& c, const ParticleStore& s, double reach,
-                               bool parallel) {
-  owner = c.owner;
-  block_row_begin = c.block_row_begin;
-  colour_blocks = c.colour_blocks;
-  rows_in_storage_order = c.rows_in_storage_order;
-  const std::size_t rows = c.num_rows();
-  const auto all = static_cast<Index>(c.num_pairs());
-  // Room for all the candidates and 16 more (the compaction stores whole vectors), reserved
-  // once per build: refilters then allocate nothing.
-  constexpr std::size_t kSlack = 16;
-  const std::size_t room = c.num_pairs() + kSlack;
+void NeighborList::begin_filter(const NeighborList& c, FilterFrom from, int parts) {
+  if (from == FilterFrom::kBuild) {
+    owner = c.owner;
+    block_row_begin = c.block_row_begin;
+    colour_blocks = c.colour_blocks;
+    rows_in_storage_order = c.rows_in_storage_order;
+    row_begin.assign(c.num_rows() + 1, 0);
+  }
+  // Room for all the candidates and a vector more; the arrays keep their capacity from one
+  // build to the next, so refilters allocate nothing.
+  const std::size_t room = c.num_pairs() + kEntrySlack;
   for (auto* v : {&partner, &pair_owner, &source}) v->resize(room);
   for (auto* v : {&meff, &radius_j, &hist_x, &hist_y}) v->resize(room);
-  // Slack: rows_from_marks reads the marks in whole vectors.
   keep_marks.resize(c.num_pairs() + kMarkSlack);
+  // As many window groups as the candidates would need: each thread fills its blocks' own.
+  const std::size_t nblocks = block_row_begin.size() - 1;
+  Index groups = 0;
+  for (std::size_t b = 0; b < nblocks; ++b)
+    groups += window_groups(c.row_begin[block_row_begin[b + 1]] - c.row_begin[block_row_begin[b]]);
+  group_windows.resize(static_cast<std::size_t>(groups));
+  block_window_begin.assign(nblocks + 1, 0);
+  block_work.resize(nblocks);
+  part_pairs_.assign(static_cast<std::size_t>(parts) + 1, 0);
+}
+
+void NeighborList::end_filter() {
+  Index pairs = 0;
+  for (const Index p : part_pairs_) pairs += p;
+  for (auto* v : {&partner, &pair_owner, &source}) v->resize(pairs);
+  for (auto* v : {&meff, &radius_j, &hist_x, &hist_y}) v->resize(pairs);
+  group_windows.resize(static_cast<std::size_t>(block_window_begin.back()));
+}
+
+void NeighborList::filter_team(NeighborList& c, const ParticleStore& s, double reach,
+                               FilterFrom from, int first, int last) {
+  const int part = omp_get_thread_num(), parts = omp_get_num_threads();
+  team_single([&] { begin_filter(c, from, parts); });
+  const Index r0 = block_row_begin[first], r1 = block_row_begin[last];
+  const Index k0 = c.row_begin[r0], k1 = c.row_begin[r1];
+  if (from == FilterFrom::kRefilter) {
+    // The history back into this part's candidates (near entries come from the same rows).
+    const Index q0 = row_begin[r0], q1 = row_begin[r1];
+    std::fill(c.hist_x.begin() + k0, c.hist_x.begin() + k1, 0.0);
+    std::fill(c.hist_y.begin() + k0, c.hist_y.begin() + k1, 0.0);
+    for (Index q = q0; q < q1; ++q) {
+      c.hist_x[source[q]] = hist_x[q];
+      c.hist_y[source[q]] = hist_y[q];
+    }
+    team_barrier();  // every part has read its old entries before the first is overwritten
+  }
   const FilterStreams f{s.x.data(),       s.y.data(),        s.radius.data(),   c.pair_owner.data(),
                         c.partner.data(), c.meff.data(),     c.radius_j.data(), c.hist_x.data(),
                         c.hist_y.data(),  pair_owner.data(), partner.data(),    source.data(),
                         meff.data(),      radius_j.data(),   hist_x.data(),     hist_y.data(),
                         keep_marks.data()};
-  // An infinite reach keeps everything (inf * inf compares as larger than any distance).
-  // One pass on one thread: it runs once per near_skin / 2 of motion, not every step.
-#if SILODEM_AVX512
-  const auto pairs = static_cast<std::size_t>(place_avx512(f, 0, all, 0, reach));
-#else
-  const auto pairs = static_cast<std::size_t>(place_scalar(f, 0, all, 0, reach));
-#endif
-  for (auto* v : {&partner, &pair_owner, &source}) v->resize(pairs);
-  for (auto* v : {&meff, &radius_j, &hist_x, &hist_y}) v->resize(pairs);
-  rows_from_marks(keep_marks.data(), c.row_begin, rows, row_begin);
-  refresh_group_windows(s.size(), parallel);
-  refresh_block_work();
-}
-
-void NeighborList::return_history(NeighborList& c) const {
-  std::fill(c.hist_x.begin(), c.hist_x.end(), 0.0);
-  std::fill(c.hist_y.begin(), c.hist_y.end(), 0.0);
-  for (std::size_t q = 0; q < source.size(); ++q) {
-    c.hist_x[source[q]] = hist_x[q];
-    c.hist_y[source[q]] = hist_y[q];
+  // The first part's entries start at 0: it marks and places in one pass; the others count
+  // first and place once they know where their entries start.
+  part_pairs_[part + 1] = part == 0 ? place(f, k0, k1, 0, reach) : mark(f, k0, k1, reach);
+  team_barrier();
+  Index q = 0;
+  for (int p = 0; p < part; ++p) q += part_pairs_[p + 1];
+  if (part > 0) compact(f, k0, k1, q, q + part_pairs_[part + 1]);
+  rows_from_marks(keep_marks.data(), c.row_begin, r0, r1, q, row_begin);
+  if (part == parts - 1) {
+    Index pairs = 0;
+    for (const Index p : part_pairs_) pairs += p;
+    row_begin[c.num_rows()] = pairs;
   }
+  team_barrier();  // every row is known: the blocks' windows and work
+  const auto groups_of = [&](int b) {
+    return window_groups(row_begin[block_row_begin[b + 1]] - row_begin[block_row_begin[b]]);
+  };
+  Index g = 0;
+  for (int b = 0; b < first; ++b) g += groups_of(b);
+  for (int b = first; b < last; ++b) {
+    block_window_begin[b] = g;
+    refresh_block_windows(b, s.size(), g);
+    block_work[b] = block_work_of(b);
+    g += groups_of(b);
+  }
+  const int nblocks = static_cast<int>(block_row_begin.size()) - 1;
+  if (part == parts - 1) {
+    for (int b = last; b < nblocks; ++b) g += groups_of(b);
+    block_window_begin[nblocks] = g;
+  }
+  team_barrier();
+  team_single([&] { end_filter(); });
 }
 
 }  // namespace silodem

@@ -67,79 +67,90 @@ std::vector<Index> NeighborList::row_of_particle(std::size_t n) const {
   return rows;
 }
 
-void NeighborList::refresh_block_work() {
+long NeighborList::block_work_of(std::size_t b) const {
   // A touching entry costs about 3 times a listed one (selection ~2.4 ns, evaluation and
   // scatter ~8 ns on the reference scene).
-  const std::size_t nblocks = block_row_begin.empty() ? 0 : block_row_begin.size() - 1;
-  block_work.assign(nblocks, 0);
+  const Index k0 = row_begin[block_row_begin[b]], k1 = row_begin[block_row_begin[b + 1]];
   const double* __restrict hx = hist_x.data();
   const double* __restrict hy = hist_y.data();
-  for (std::size_t b = 0; b < nblocks; ++b) {
-    const Index k0 = row_begin[block_row_begin[b]], k1 = row_begin[block_row_begin[b + 1]];
-    long touched = 0;
-    // has_history's test, vectorised.
+  long touched = 0;
+  // has_history's test, vectorised.
 #pragma omp simd reduction(+ : touched)
-    for (Index k = k0; k < k1; ++k) touched += hx[k] != 0.0 || hy[k] != 0.0 ? 1 : 0;
-    block_work[b] = (k1 - k0) + 3 * touched;
-  }
+  for (Index k = k0; k < k1; ++k) touched += hx[k] != 0.0 || hy[k] != 0.0 ? 1 : 0;
+  return (k1 - k0) + 3 * touched;
+}
+
+void NeighborList::refresh_block_work() {
+  const std::size_t nblocks = block_row_begin.empty() ? 0 : block_row_begin.size() - 1;
+  block_work.resize(nblocks);
+  for (std::size_t b = 0; b < nblocks; ++b) block_work[b] = block_work_of(b);
+}
+
+Index NeighborList::window_groups(Index entries) {
+  // Whole pairs of groups: the pair pass reads both halves of its last 16 entries.
+  constexpr Index G = kWindowGroup;
+  return 2 * ((entries + 2 * G - 1) / (2 * G));
 }
 
 void NeighborList::refresh_group_windows(std::size_t n, bool parallel) {
-  constexpr Index G = kWindowGroup, W = kWindow;
   const std::size_t nblocks = block_row_begin.empty() ? 0 : block_row_begin.size() - 1;
   block_window_begin.assign(nblocks + 1, 0);
   for (std::size_t b = 0; b < nblocks; ++b) {
     const Index k0 = row_begin[block_row_begin[b]], k1 = row_begin[block_row_begin[b + 1]];
-    // Whole pairs of groups: the pair pass reads both halves of its last 16 entries.
-    block_window_begin[b + 1] = block_window_begin[b] + 2 * ((k1 - k0 + 2 * G - 1) / (2 * G));
+    block_window_begin[b + 1] = block_window_begin[b] + window_groups(k1 - k0);
   }
-  group_windows.assign(static_cast<std::size_t>(block_window_begin[nblocks]), {-1, -1, -1});
-  if (n < static_cast<std::size_t>(W)) return;
-  const auto last_start = static_cast<Index>(n) - W;
+  group_windows.resize(static_cast<std::size_t>(block_window_begin[nblocks]));
   // Blocks own disjoint runs of groups.
 #pragma omp parallel for schedule(dynamic, 1) if (parallel)
-  for (std::size_t b = 0; b < nblocks; ++b) {
-    const Index k0 = row_begin[block_row_begin[b]], k1 = row_begin[block_row_begin[b + 1]];
-    for (Index k = k0; k < k1; k += G) {
-      const Index e = std::min(k + G, k1);
-      auto& g = group_windows[static_cast<std::size_t>(block_window_begin[b] + (k - k0) / G)];
+  for (std::size_t b = 0; b < nblocks; ++b) refresh_block_windows(b, n, block_window_begin[b]);
+}
+
+void NeighborList::refresh_block_windows(std::size_t b, std::size_t n, Index first_group) {
+  constexpr Index G = kWindowGroup, W = kWindow;
+  const Index k0 = row_begin[block_row_begin[b]], k1 = row_begin[block_row_begin[b + 1]];
+  std::fill(group_windows.begin() + first_group,
+            group_windows.begin() + first_group + window_groups(k1 - k0), GroupWindows{-1, -1, -1});
+  if (n < static_cast<std::size_t>(W)) return;
+  const auto last_start = static_cast<Index>(n) - W;
+  for (Index k = k0; k < k1; k += G) {
+    const Index e = std::min(k + G, k1);
+    auto& g = group_windows[static_cast<std::size_t>(first_group + (k - k0) / G)];
 #if SILODEM_AVX512
-      // A full group: the same windows from vector minima and maxima (the scalar code below
-      // took a third of a refilter's time).
-      if (e - k == G) {
-        static_assert(G == 8, "one 256-bit vector of indices per group");
-        using avx512::min8, avx512::max8;
-        const auto load = [](const Index* a) {
-          return _mm256_loadu_si256(reinterpret_cast<const __m256i*>(a));
-        };
-        const __m256i vj = load(&partner[k]), vo = load(&pair_owner[k]);
-        const Index a = std::min(min8(vj), last_start);
-        const Index c = std::max<Index>(max8(vj) - (W - 1), 0);
-        const __m256i w = _mm256_set1_epi32(W);
-        const __mmask8 in_a =
-            _mm256_cmplt_epu32_mask(_mm256_sub_epi32(vj, _mm256_set1_epi32(a)), w);
-        const __mmask8 in_c =
-            _mm256_cmplt_epu32_mask(_mm256_sub_epi32(vj, _mm256_set1_epi32(c)), w);
-        if ((in_a | in_c) == 0xff) g[0] = a, g[1] = c;
-        const Index olo = min8(vo);
-        if (max8(vo) - olo < W) g[2] = std::min(olo, last_start);
-        continue;
-      }
-#endif
-      const auto [lo, hi] = std::minmax_element(&partner[k], &partner[e]);
-      // Windows inside the store: [a, a + W) from the lowest, [c, c + W) up to the highest.
-      const Index a = std::min(*lo, last_start), c = std::max<Index>(*hi - (W - 1), 0);
-      bool fits = true;
-      for (Index q = k; q < e; ++q) {
-        const Index j = partner[q];
-        fits = fits && ((j >= a && j < a + W) || (j >= c && j < c + W));
-      }
-      if (fits) g[0] = a, g[1] = c;
-      // The owners' window: a full group whose owners span fewer than W storage indices
-      // (rows in storage order make them consecutive particles).
-      const auto [olo, ohi] = std::minmax_element(&pair_owner[k], &pair_owner[e]);
-      if (e - k == G && *ohi - *olo < W) g[2] = std::min(*olo, last_start);
+    // A full group: the same windows from vector minima and maxima (the scalar code below
+    // took a third of a refilter's time).
+    if (e - k == G) {
+      static_assert(G == 8, "one 256-bit vector of indices per group");
+      using avx512::min8, avx512::max8;
+      const auto load = [](const Index* a) {
+        return _mm256_loadu_si256(reinterpret_cast<const __m256i*>(a));
+      };
+      const __m256i vj = load(&partner[k]), vo = load(&pair_owner[k]);
+      const Index a = std::min(min8(vj), last_start);
+      const Index c = std::max<Index>(max8(vj) - (W - 1), 0);
+      const __m256i w = _mm256_set1_epi32(W);
+      const __mmask8 in_a =
+          _mm256_cmplt_epu32_mask(_mm256_sub_epi32(vj, _mm256_set1_epi32(a)), w);
+      const __mmask8 in_c =
+          _mm256_cmplt_epu32_mask(_mm256_sub_epi32(vj, _mm256_set1_epi32(c)), w);
+      if ((in_a | in_c) == 0xff) g[0] = a, g[1] = c;
+      const Index olo = min8(vo);
+      if (max8(vo) - olo < W) g[2] = std::min(olo, last_start);
+      continue;
     }
+#endif
+    const auto [lo, hi] = std::minmax_element(&partner[k], &partner[e]);
+    // Windows inside the store: [a, a + W) from the lowest, [c, c + W) up to the highest.
+    const Index a = std::min(*lo, last_start), c = std::max<Index>(*hi - (W - 1), 0);
+    bool fits = true;
+    for (Index q = k; q < e; ++q) {
+      const Index j = partner[q];
+      fits = fits && ((j >= a && j < a + W) || (j >= c && j < c + W));
+    }
+    if (fits) g[0] = a, g[1] = c;
+    // The owners' window: a full group whose owners span fewer than W storage indices
+    // (rows in storage order make them consecutive particles).
+    const auto [olo, ohi] = std::minmax_element(&pair_owner[k], &pair_owner[e]);
+    if (e - k == G && *ohi - *olo < W) g[2] = std::min(*olo, last_start);
   }
 }
 

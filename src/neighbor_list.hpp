@@ -45,10 +45,10 @@ class NeighborList {
   std::vector<Index> block_row_begin;                                 // rows of block b
   std::array<std::vector<int>, CellGrid::kNumColours> colour_blocks;  // non-empty blocks
   bool rows_in_storage_order = false;  // owner[r] == r for every row (store in cell order)
-  // For a near list (filter_from): the entry of the candidate list each entry was copied
+  // For a near list (filter_team): the entry of the candidate list each entry was copied
   // from; empty for a list built from the cells.
   std::vector<Index> source;
-  // filter_from's marks of the candidates it keeps (kept to reuse the memory), with a few
+  // filter_team's marks of the candidates it keeps (kept to reuse the memory), with a few
   // bytes of slack past them: its row count reads them a whole vector at a time.
   std::vector<std::uint8_t> keep_marks;
   // Estimated cost of each block's pair pass (entries + 3 per entry with a history, at the
@@ -67,15 +67,21 @@ class NeighborList {
   void build(const CellGrid& grid, const CellSort& cells, const ParticleStore& store, double skin,
              const NeighborList& old, std::span<const Index> old_index, bool parallel = true);
 
+  /// What a filter starts from: fresh candidates (a build: the rows and blocks are copied
+  /// and the candidates already hold the history) or the candidates this list was filtered
+  /// from before (a refilter: the history moves back into them first).
+  enum class FilterFrom { kBuild, kRefilter };
   /// Makes this the near list of `candidates`: its entries within `reach` of touching at the
   /// store's positions (r < R_i + R_j + reach), and those with a history, in the candidates'
   /// order, with their history; the same rows and blocks. Every other candidate is then
   /// farther than reach from touching and has no history. An infinite reach keeps them all.
-  void filter_from(const NeighborList& candidates, const ParticleStore& store, double reach,
-                   bool parallel = true);
-  /// Writes this near list's history back into the candidates it was filtered from; their
-  /// entries that it does not hold get zero.
-  void return_history(NeighborList& candidates) const;
+  /// Called by every thread of a team (or by one thread alone), each with its own run of
+  /// blocks [first_block, last_block): the runs must cover every block once. Each thread
+  /// filters its blocks' entries, so they stay in the cache of the thread that sweeps them;
+  /// the result does not depend on the runs. A refilter first writes the history back into
+  /// the candidates (their entries that this list does not hold get zero).
+  void filter_team(NeighborList& candidates, const ParticleStore& store, double reach,
+                   FilterFrom from, int first_block, int last_block);
 
   /// Entries per window group.
   static constexpr int kWindowGroup = 8;
@@ -85,8 +91,14 @@ class NeighborList {
   /// Sets group_windows from the partners, owners and blocks (n particles in the store);
   /// `parallel` as for build.
   void refresh_group_windows(std::size_t n, bool parallel = true);
+  /// Group windows of block b alone, from group first_group on (group_windows sized).
+  void refresh_block_windows(std::size_t b, std::size_t n, Index first_group);
+  /// Window groups of a block of `entries` entries.
+  static Index window_groups(Index entries);
   /// Sets the block work estimates from the history (after it was filled in from outside).
   void refresh_block_work();
+  /// The work estimate of block b (NeighborList::block_work).
+  long block_work_of(std::size_t b) const;
   /// Whether entry k has a history, i.e. touched when last evaluated.
   bool has_history(std::size_t k) const { return hist_x[k] != 0.0 || hist_y[k] != 0.0; }
   /// Whether entry k touches at the store's positions: the pair pass's test and arithmetic
@@ -96,6 +108,12 @@ class NeighborList {
   std::array<double, 2> history(Index i, Index j) const;
   /// Row of each storage index (-1 if none).
   std::vector<Index> row_of_particle(std::size_t n) const;
+
+ private:
+  // filter_team's kept entries per thread (slot t + 1), shared by the team.
+  std::vector<Index> part_pairs_;
+  void begin_filter(const NeighborList& candidates, FilterFrom from, int parts);
+  void end_filter();
 };
 
 }  // namespace silodem

@@ -73,24 +73,31 @@ void Simulation::rebuild_from(std::span<const Index> prior_index) {
   // The near list holds every history: the candidates take theirs from it.
   candidates_.build(grid_, cells_, store_, params_.neighbor.skin, old_list, old_index,
                     parallel_step());
-  filter_near_list();
+  filter_near_list(NeighborList::FilterFrom::kBuild);
   store_.x_build = store_.x;
   store_.y_build = store_.y;
   collect_flat_wall_candidates();
   ++rebuilds_;
 }
 
-void Simulation::filter_near_list() {
-  const double near = params_.neighbor.near_skin;
-  const double reach = near > 0.0 ? near : std::numeric_limits<double>::infinity();
-  // In place: the list's arrays were sized for all the candidates at the build.
-  list_.filter_from(candidates_, store_, reach, parallel_step());
+void Simulation::filter_near_list(NeighborList::FilterFrom from) {
+  run_team(parallel_step(), [&] { filter_near_list_team(from, {}); });
   near_moved_ = 0.0;
 }
 
+void Simulation::filter_near_list_team(NeighborList::FilterFrom from,
+                                       std::span<const double> shares) {
+  const double near = params_.neighbor.near_skin;
+  const double reach = near > 0.0 ? near : std::numeric_limits<double>::infinity();
+  // The blocks this thread sweeps (after a build, as the fresh candidates' work splits).
+  const NeighborList& work = from == NeighborList::FilterFrom::kBuild ? candidates_ : list_;
+  const BlockRun run =
+      thread_block_run(work, omp_get_thread_num(), omp_get_num_threads(), shares);
+  list_.filter_team(candidates_, store_, reach, from, run.first, run.last);
+}
+
 void Simulation::refilter() {
-  list_.return_history(candidates_);
-  filter_near_list();
+  filter_near_list(NeighborList::FilterFrom::kRefilter);
   ++refilters_;
 }
 
@@ -190,7 +197,7 @@ void Simulation::restore(Step step, const std::vector<std::array<ParticleId, 2>>
           "checkpoint is inconsistent: contact history for pair ({}, {}) has no listed pair", a,
           b));
   }
-  filter_near_list();
+  filter_near_list(NeighborList::FilterFrom::kBuild);
 }
 
 bool Simulation::can_fuse() const {
@@ -293,10 +300,14 @@ void Simulation::end_fused_step(const DriftReport& drift) {
   detect_exits_and_recirculate(drift);
 }
 
-void Simulation::refilter_between_steps() {
+bool Simulation::refilter_due() const {
   // Filtered at the current positions, the near list covers the next step's move too (the
   // bound then starts from it): the next step can still run as one sweep.
-  if (next_drift_known_ && !must_rebuild(next_drift_) && must_refilter(next_drift_)) refilter();
+  return next_drift_known_ && !must_rebuild(next_drift_) && must_refilter(next_drift_);
+}
+
+void Simulation::refilter_between_steps() {
+  if (refilter_due()) refilter();
 }
 
 Step Simulation::run_fused(Step max_steps, const std::function<bool()>& between) {
@@ -306,11 +317,19 @@ Step Simulation::run_fused(Step max_steps, const std::function<bool()>& between)
   const WatchLines lines = watch_lines();
   Step done = 0;
   // Written by thread 0 in the gather's body, read by all after it (TeamGather).
-  bool more = true;
+  bool more = true, refilter_now = false;
   bool pending = kick_pending_;
   DriftReport drift = begin_fused_step();
   const bool parallel = parallel_step();
   const std::vector<double>& shares = balance_.shares(parallel ? omp_get_max_threads() : 1);
+  // Thread 0, once the team has met: the next fused step, if there is one.
+  const auto begin_next = [&] {
+    more = more && next_step_fuses();
+    if (!more) return;
+    // between() may have completed the deferred half-kick (reading the state).
+    pending = kick_pending_;
+    drift = begin_fused_step();
+  };
   run_team(parallel, [&] {
     while (more) {
       const DriftReport mine = fused_sweep_team(pending, lines, shares);
@@ -320,12 +339,16 @@ Step Simulation::run_fused(Step max_steps, const std::function<bool()>& between)
         end_fused_step(drift);
         ++done;
         more = between() && done < max_steps;
-        if (more) refilter_between_steps();
-        more = more && next_step_fuses();
-        if (!more) return;
-        // between() may have completed the deferred half-kick (reading the state).
-        pending = kick_pending_;
-        drift = begin_fused_step();
+        refilter_now = more && refilter_due();
+        if (!refilter_now) begin_next();
+      });
+      if (!refilter_now) continue;
+      // The whole team refilters, each thread the blocks it sweeps.
+      filter_near_list_team(NeighborList::FilterFrom::kRefilter, shares);
+      TeamGather<DriftReport>::run({}, merge_reports, [&](const DriftReport&) {
+        near_moved_ = 0.0;
+        ++refilters_;
+        begin_next();
       });
     }
   });

@@ -155,10 +155,16 @@ class Simulation {
   bool must_rebuild(const DriftReport& r) const;
   /// Whether, without a rebuild, it needs the near list filtered again first.
   bool must_refilter(const DriftReport& r) const;
-  /// Filters the near list from the candidates at the current positions (their history).
-  void filter_near_list();
+  /// Filters the near list from the candidates at the current positions: fresh ones (their
+  /// history) or, for a refilter, the ones it came from (its history goes back to them).
+  void filter_near_list(NeighborList::FilterFrom from);
+  /// filter_near_list as a team function, each thread filtering the blocks of its sweep
+  /// (shares as for fused_sweep_team; empty: even).
+  void filter_near_list_team(NeighborList::FilterFrom from, std::span<const double> shares);
   /// Returns the near list's history to the candidates and filters it again.
   void refilter();
+  /// Whether the list must be refiltered between steps for the next step to fuse.
+  bool refilter_due() const;
   /// Between steps: refilters now if the next step would otherwise have to (so that it
   /// still fuses).
   void refilter_between_steps();
