@@ -55,21 +55,28 @@ void filter_on_team(NeighborList& list, NeighborList& cand, const ParticleStore&
   omp_set_num_threads(before);
 }
 
+/// Each named array of a and b holds the same elements. The doubles are compared as
+/// values: each is a copy, never the result of arithmetic.
+template <class... Members>
+void expect_same_arrays(const NeighborList& a, const NeighborList& b, const char* names,
+                        Members... members) {
+  int k = 0;
+  const auto check = [&](auto member) {
+    EXPECT_TRUE(a.*member == b.*member) << "array " << k << " of " << names;
+    ++k;
+  };
+  (check(members), ...);
+}
+
 void expect_same_lists(const NeighborList& a, const NeighborList& b) {
-  EXPECT_TRUE(a.partner == b.partner);
-  EXPECT_TRUE(a.pair_owner == b.pair_owner);
-  EXPECT_TRUE(a.source == b.source);
-  EXPECT_TRUE(a.row_begin == b.row_begin);
-  EXPECT_TRUE(a.owner == b.owner);
-  EXPECT_TRUE(a.block_row_begin == b.block_row_begin);
-  EXPECT_TRUE(a.block_window_begin == b.block_window_begin);
-  EXPECT_TRUE(a.group_windows == b.group_windows);
-  EXPECT_TRUE(a.block_work == b.block_work);
-  // Doubles compared as values: every one is a copy, never a result of arithmetic.
-  EXPECT_TRUE(a.meff == b.meff);
-  EXPECT_TRUE(a.radius_j == b.radius_j);
-  EXPECT_TRUE(a.hist_x == b.hist_x);
-  EXPECT_TRUE(a.hist_y == b.hist_y);
+  using L = NeighborList;
+  expect_same_arrays(a, b, "partner, pair_owner, source, row_begin, owner, block_row_begin",
+                     &L::partner, &L::pair_owner, &L::source, &L::row_begin, &L::owner,
+                     &L::block_row_begin);
+  expect_same_arrays(a, b, "block_window_begin, group_windows, block_work",
+                     &L::block_window_begin, &L::group_windows, &L::block_work);
+  expect_same_arrays(a, b, "meff, radius_j, hist_x, hist_y", &L::meff, &L::radius_j, &L::hist_x,
+                     &L::hist_y);
 }
 
 struct Filtered {
