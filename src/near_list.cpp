@@ -229,9 +229,14 @@ void NeighborList::begin_filter(const NeighborList& c, FilterFrom from, int part
   part_pairs_.assign(static_cast<std::size_t>(parts) + 1, 0);
 }
 
-void NeighborList::end_filter() {
+Index NeighborList::kept_pairs() const {
   Index pairs = 0;
   for (const Index p : part_pairs_) pairs += p;
+  return pairs;
+}
+
+void NeighborList::end_filter() {
+  const auto pairs = static_cast<std::size_t>(kept_pairs());
   for (auto* v : {&partner, &pair_owner, &source}) v->resize(pairs);
   for (auto* v : {&meff, &radius_j, &hist_x, &hist_y}) v->resize(pairs);
   group_windows.resize(static_cast<std::size_t>(block_window_begin.back()));
@@ -267,11 +272,7 @@ void NeighborList::filter_team(NeighborList& c, const ParticleStore& s, double r
   for (int p = 0; p < part; ++p) q += part_pairs_[p + 1];
   if (part > 0) compact(f, k0, k1, q, q + part_pairs_[part + 1]);
   rows_from_marks(keep_marks.data(), c.row_begin, r0, r1, q, row_begin);
-  if (part == parts - 1) {
-    Index pairs = 0;
-    for (const Index p : part_pairs_) pairs += p;
-    row_begin[c.num_rows()] = pairs;
-  }
+  if (part == parts - 1) row_begin[c.num_rows()] = kept_pairs();
   team_barrier();  // every row is known: the blocks' windows and work
   const auto groups_of = [&](int b) {
     return window_groups(row_begin[block_row_begin[b + 1]] - row_begin[block_row_begin[b]]);

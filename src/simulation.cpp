@@ -82,7 +82,12 @@ void Simulation::rebuild_from(std::span<const Index> prior_index) {
 
 void Simulation::filter_near_list(NeighborList::FilterFrom from) {
   run_team(parallel_step(), [&] { filter_near_list_team(from, {}); });
+  near_list_filtered(from);
+}
+
+void Simulation::near_list_filtered(NeighborList::FilterFrom from) {
   near_moved_ = 0.0;
+  if (from == NeighborList::FilterFrom::kRefilter) ++refilters_;
 }
 
 void Simulation::filter_near_list_team(NeighborList::FilterFrom from,
@@ -96,10 +101,7 @@ void Simulation::filter_near_list_team(NeighborList::FilterFrom from,
   list_.filter_team(candidates_, store_, reach, from, run.first, run.last);
 }
 
-void Simulation::refilter() {
-  filter_near_list(NeighborList::FilterFrom::kRefilter);
-  ++refilters_;
-}
+void Simulation::refilter() { filter_near_list(NeighborList::FilterFrom::kRefilter); }
 
 void Simulation::collect_flat_wall_candidates() {
   // A grain farther than the skin from a flat wall cannot reach it before the next build
@@ -346,8 +348,7 @@ Step Simulation::run_fused(Step max_steps, const std::function<bool()>& between)
       // The whole team refilters, each thread the blocks it sweeps.
       filter_near_list_team(NeighborList::FilterFrom::kRefilter, shares);
       TeamGather<DriftReport>::run({}, merge_reports, [&](const DriftReport&) {
-        near_moved_ = 0.0;
-        ++refilters_;
+        near_list_filtered(NeighborList::FilterFrom::kRefilter);
         begin_next();
       });
     }

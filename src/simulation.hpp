@@ -161,6 +161,8 @@ class Simulation {
   /// filter_near_list as a team function, each thread filtering the blocks of its sweep
   /// (shares as for fused_sweep_team; empty: even).
   void filter_near_list_team(NeighborList::FilterFrom from, std::span<const double> shares);
+  /// After a filter: the motion bound starts again, and refilters are counted.
+  void near_list_filtered(NeighborList::FilterFrom from);
   /// Returns the near list's history to the candidates and filters it again.
   void refilter();
   /// Whether the list must be refiltered between steps for the next step to fuse.
