@@ -136,7 +136,7 @@ inline void store_marks16(const FilterStreams& f, Index k, __mmask16 keep) {
 }
 #endif
 
-/// The three passes above, 16 candidates at a time where AVX-512 is there.
+/// mark_scalar, compact_scalar and place_scalar, 16 candidates at a time where AVX-512 is there.
 Index mark(const FilterStreams& f, Index k0, Index k1, double reach) {
   Index k = k0, kept = 0;
 #if SILODEM_AVX512
@@ -229,14 +229,14 @@ void NeighborList::begin_filter(const NeighborList& c, FilterFrom from, int part
   part_pairs_.assign(static_cast<std::size_t>(parts) + 1, 0);
 }
 
-Index NeighborList::kept_pairs() const {
+Index NeighborList::kept_before(std::size_t part) const {
   Index pairs = 0;
-  for (const Index p : part_pairs_) pairs += p;
+  for (std::size_t p = 0; p < part; ++p) pairs += part_pairs_[p + 1];
   return pairs;
 }
 
 void NeighborList::end_filter() {
-  const auto pairs = static_cast<std::size_t>(kept_pairs());
+  const auto pairs = static_cast<std::size_t>(kept_before(part_pairs_.size() - 1));
   for (auto* v : {&partner, &pair_owner, &source}) v->resize(pairs);
   for (auto* v : {&meff, &radius_j, &hist_x, &hist_y}) v->resize(pairs);
   group_windows.resize(static_cast<std::size_t>(block_window_begin.back()));
@@ -268,11 +268,10 @@ void NeighborList::filter_team(NeighborList& c, const ParticleStore& s, double r
   // first and place once they know where their entries start.
   part_pairs_[part + 1] = part == 0 ? place(f, k0, k1, 0, reach) : mark(f, k0, k1, reach);
   team_barrier();
-  Index q = 0;
-  for (int p = 0; p < part; ++p) q += part_pairs_[p + 1];
+  const Index q = kept_before(static_cast<std::size_t>(part));
   if (part > 0) compact(f, k0, k1, q, q + part_pairs_[part + 1]);
   rows_from_marks(keep_marks.data(), c.row_begin, r0, r1, q, row_begin);
-  if (part == parts - 1) row_begin[c.num_rows()] = kept_pairs();
+  if (part == parts - 1) row_begin[c.num_rows()] = kept_before(static_cast<std::size_t>(parts));
   team_barrier();  // every row is known: the blocks' windows and work
   const auto groups_of = [&](int b) {
     return window_groups(row_begin[block_row_begin[b + 1]] - row_begin[block_row_begin[b]]);

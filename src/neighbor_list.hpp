@@ -117,7 +117,7 @@ class NeighborList {
   std::vector<Index> part_pairs_;
   void begin_filter(const NeighborList& candidates, FilterFrom from, int parts);
   void end_filter();
-  Index kept_pairs() const;  // the parts' kept entries, once all are counted
+  Index kept_before(std::size_t part) const;  // entries kept by the parts before `part`
 };
 
 }  // namespace silodem
