@@ -6,7 +6,7 @@
 #include <array>
 #include <cstddef>
 
-#include "avx512_lanes.hpp"
+#include "avx2_lanes.hpp"
 #include "team_loop.hpp"
 #include "thread_blocks.hpp"
 
@@ -180,6 +180,82 @@ int select_contacts(const ParticleStore& s, NeighborList& list, Index k0, Index 
       nc += __builtin_popcount(t);
     }
   }
+#elif SILODEM_AVX2
+  using avx2::compress4, avx2::load4;
+  const __m256d zero = _mm256_setzero_pd();
+  const auto n_store = static_cast<Index>(s.size());
+  // Four entries at a time. The partners by scalar loads: Zen 3's gathers are slower, and
+  // AVX2 has no two-source permute of doubles to pick them from their windows. Whole groups
+  // load plainly; the last, partial one by masked loads (its dead lanes read nothing and
+  // index particle 0).
+  const auto group = [&]<bool Whole>(Index k, int left) {
+    const __m128i live = Whole ? _mm_set1_epi32(-1) : avx2::first_lanes(left);
+    const __m256i live_d = avx2::widen(live);
+    const auto ints = [&](const Index* a) {
+      return Whole ? _mm_loadu_si128(reinterpret_cast<const __m128i*>(a)) : _mm_maskload_epi32(a, live);
+    };
+    const auto doubles = [&](const double* a) {
+      return Whole ? _mm256_loadu_pd(a) : _mm256_maskload_pd(a, live_d);
+    };
+    const __m128i vi = ints(owner + k);
+    const __m128i vj = ints(partner + k);
+    // The owners from a window of 8 particles where they fit, else like the partners.
+    const Index base = std::min(owner[k], n_store - 8);
+    const __m128i rel = _mm_sub_epi32(vi, _mm_set1_epi32(base));
+    __m256d xi, yi, ri;
+    if (n_store >= 8 && avx2::inside8(rel, live)) {
+      const avx2::Window8 win(rel);
+      xi = win.pick(x + base);
+      yi = win.pick(y + base);
+      ri = win.pick(rad + base);
+    } else {
+      xi = load4(x, vi);
+      yi = load4(y, vi);
+      ri = load4(rad, vi);
+    }
+    const __m256d dx = _mm256_sub_pd(xi, load4(x, vj));
+    const __m256d dy = _mm256_sub_pd(yi, load4(y, vj));
+    const __m256d rj = doubles(rad_j + k);
+    const __m256d radsum = _mm256_add_pd(ri, rj);
+    const __m256d rsq = _mm256_add_pd(_mm256_mul_pd(dx, dx), _mm256_mul_pd(dy, dy));
+    __m256d touch = _mm256_cmp_pd(rsq, _mm256_mul_pd(radsum, radsum), _CMP_LT_OQ);
+    if constexpr (!Whole) touch = _mm256_and_pd(touch, _mm256_castsi256_pd(live_d));
+    const __m256d hxs = doubles(hx + k);
+    const __m256d hys = doubles(hy + k);
+    // Only a pair with a history (a non-zero one) can have one to zero.
+    const __m256d had = _mm256_or_pd(_mm256_cmp_pd(hxs, zero, _CMP_NEQ_UQ),
+                                     _mm256_cmp_pd(hys, zero, _CMP_NEQ_UQ));
+    const __m256i stopped = _mm256_castpd_si256(_mm256_andnot_pd(touch, had));
+    // Contacts end rarely: the masked stores (slow on AMD) almost never run.
+    if (!_mm256_testz_si256(stopped, stopped)) {
+      _mm256_maskstore_pd(hx + k, stopped, zero);
+      _mm256_maskstore_pd(hy + k, stopped, zero);
+    }
+    const auto t = static_cast<unsigned>(_mm256_movemask_pd(touch));
+    // One address per group (kStride), as above.
+    Index* const oi = b.k + nc;
+    _mm_storeu_si128(reinterpret_cast<__m128i*>(oi),
+                     compress4(_mm_add_epi32(_mm_set1_epi32(k), avx2::lane4()), t));
+    _mm_storeu_si128(reinterpret_cast<__m128i*>(oi + kStride), compress4(vi, t));
+    _mm_storeu_si128(reinterpret_cast<__m128i*>(oi + 2 * kStride), compress4(vj, t));
+    double* const od = b.dx + nc;
+    const auto put = [&](int field, __m256d v) {
+      _mm256_storeu_pd(od + field * kStride, compress4(v, t));
+    };
+    put(0, dx);
+    put(1, dy);
+    put(2, ri);
+    put(3, rj);
+    put(4, doubles(meff + k));
+    if constexpr (Friction) {
+      put(5, hxs);
+      put(6, hys);
+    }
+    nc += __builtin_popcount(t);
+  };
+  int q = 0;
+  for (; q + 4 <= n; q += 4) group.template operator()<true>(k0 + q, 4);
+  if (q < n) group.template operator()<false>(k0 + q, n - q);
 #else
   for (int q = 0; q < n; ++q) {
     const Index k = k0 + q;
