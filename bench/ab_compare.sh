@@ -2,28 +2,36 @@
 # Compares two builds of silodem_reference_bench in alternating back-to-back runs (the
 # machine's speed drifts by a third within minutes, so only paired figures mean anything).
 #
-# usage: bench/ab_compare.sh A_BINARY B_BINARY [--threads T] [--pairs N] [--steps S] [-- BENCH_ARGS...]
+# usage: bench/ab_compare.sh A_BINARY B_BINARY [--threads T] [--pairs N] [--steps S] [--metric M] [-- BENCH_ARGS...]
 # Prints each pair's ns per particle-step (A/B), the median of the paired ratios A/B, each
 # binary's best run and the ratio of the bests. Which binary runs first alternates by pair.
+# --metric best_chunk: each run's fastest chunk of 100 steps instead of its whole loop.
 set -euo pipefail
 
 usage() {
-  sed -n '5,7p' "$0" | sed 's/^# \{0,1\}//' >&2
+  sed -n '5,8p' "$0" | sed 's/^# \{0,1\}//' >&2
   exit 2
 }
 
 [ $# -ge 2 ] || usage
 a=$1 b=$2
 shift 2
-threads=1 pairs=10 steps=2000
+threads=1 pairs=10 steps=2000 metric=ns_per_particle_step
 extra=()
 while [ $# -gt 0 ]; do
   case $1 in
     --threads) threads=${2:?--threads needs a value}; shift 2 ;;
     --pairs) pairs=${2:?--pairs needs a value}; shift 2 ;;
     --steps) steps=${2:?--steps needs a value}; shift 2 ;;
+    --metric)
+      case ${2:-} in
+        whole) metric=ns_per_particle_step ;;
+        best_chunk) metric=best_chunk_ns_per_particle_step ;;
+        *) echo "ab_compare.sh: --metric '${2:-}' (allowed: whole, best_chunk)" >&2; exit 2 ;;
+      esac
+      shift 2 ;;
     --) shift; extra=("$@"); break ;;
-    *) echo "ab_compare.sh: unknown option '$1' (allowed: --threads, --pairs, --steps, --)" >&2; exit 2 ;;
+    *) echo "ab_compare.sh: unknown option '$1' (allowed: --threads, --pairs, --steps, --metric, --)" >&2; exit 2 ;;
   esac
 done
 for bin in "$a" "$b"; do
@@ -38,14 +46,14 @@ measure() {
   local out
   out=$(OMP_NUM_THREADS=$threads "$1" --steps "$steps" "${extra[@]}")
   local v
-  v=$(printf '%s\n' "$out" | tr ' ' '\n' | sed -n 's/^ns_per_particle_step=//p')
-  [ -n "$v" ] || { echo "ab_compare.sh: '$1' printed no ns_per_particle_step" >&2; exit 1; }
+  v=$(printf '%s\n' "$out" | tr ' ' '\n' | sed -n "s/^$metric=//p")
+  [ -n "$v" ] || { echo "ab_compare.sh: '$1' printed no $metric" >&2; exit 1; }
   echo "$v"
 }
 
 echo "A: $a"
 echo "B: $b"
-echo "threads $threads, $steps steps, $pairs pairs, $(date -u +%Y-%m-%dT%H:%MZ)"
+echo "threads $threads, $steps steps, $pairs pairs, $metric, $(date -u +%Y-%m-%dT%H:%MZ)"
 for p in $(seq "$pairs"); do
   if [ $((p % 2)) = 1 ]; then ta=$(measure "$a"); tb=$(measure "$b"); else tb=$(measure "$b"); ta=$(measure "$a"); fi
   echo "$ta $tb"

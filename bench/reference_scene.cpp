@@ -10,6 +10,7 @@
 #include <chrono>
 #include <cstdint>
 #include <cstdio>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -109,6 +110,11 @@ int main(int argc, char** argv) {
   double mu = 0.1;
   app.add_option("--mu", mu, "friction coefficient (0: frictionless, no tangential law)")
       ->check(CLI::NonNegativeNumber);
+  long chunk = 100;
+  app.add_option("--chunk", chunk,
+                 "steps per timed chunk: also prints the fastest chunk's ns per particle-step, "
+                 "which contention from other guests on the host disturbs least")
+      ->check(CLI::PositiveNumber);
   bool churn = false;
   app.add_flag("--touch-churn", churn,
                "also count how the touching list entries change from step to step (slower)");
@@ -123,10 +129,21 @@ int main(int argc, char** argv) {
   sim.setup();
   TouchChurn touch_churn;
   // As a run does (RunDriver): fused steps in one parallel region, the others one by one.
+  // The fastest chunk of `chunk` steps (timed between steps; the first starts after setup).
+  double best_chunk = std::numeric_limits<double>::infinity();
+  long in_chunk = 0;
+  auto chunk_start = std::chrono::steady_clock::now();
   const auto between = [&] {
     if (churn) touch_churn.observe(sim);
+    if (++in_chunk == chunk) {
+      const auto now = std::chrono::steady_clock::now();
+      best_chunk = std::min(best_chunk, std::chrono::duration<double>(now - chunk_start).count());
+      chunk_start = now;
+      in_chunk = 0;
+    }
     return true;
   };
+  chunk_start = std::chrono::steady_clock::now();
   sim.advance(steps, between);
   const auto t1 = std::chrono::steady_clock::now();
   const double sec = std::chrono::duration<double>(t1 - t0).count();
@@ -135,12 +152,13 @@ int main(int argc, char** argv) {
   getrusage(RUSAGE_SELF, &u);
   std::printf(
       "silodem floor=%s mu=%g threads=%d particles=%.0f steps=%ld loop_time=%.4f s "
-      "ns_per_particle_step=%.3f "
+      "ns_per_particle_step=%.3f best_chunk_ns_per_particle_step=%.3f "
       "steps_per_s=%.1f cpu_ns_per_particle_step=%.3f bytes_per_particle=%.1f "
       "max_rss_bytes_per_particle=%.1f rebuilds=%lld refilters=%lld fused_steps=%lld "
       "pairs=%zu near_pairs=%zu hash=%s\n",
       floor.c_str(), mu, omp_get_max_threads(), n, steps, sec,
-      sec * 1e9 / (n * static_cast<double>(steps)), static_cast<double>(steps) / sec,
+      sec * 1e9 / (n * static_cast<double>(steps)),
+      best_chunk * 1e9 / (n * static_cast<double>(chunk)), static_cast<double>(steps) / sec,
       cpu * 1e9 / (n * static_cast<double>(steps)), bytes_per_particle(sim),
       static_cast<double>(u.ru_maxrss) * 1024.0 / n, static_cast<long long>(sim.rebuilds()),
       static_cast<long long>(sim.refilters()), static_cast<long long>(sim.fused_steps()),
