@@ -4,13 +4,14 @@
 
 #include <algorithm>
 #include <cstdint>
+#include <cstring>
 #include <span>
 #include <vector>
 #if defined(__AVX2__) && defined(__BMI2__)
 #include <immintrin.h>
 #endif
 
-#include "avx512_lanes.hpp"
+#include "avx2_lanes.hpp"
 #include "neighbor_list.hpp"
 #include "team_loop.hpp"
 
@@ -136,13 +137,66 @@ inline void store_marks16(const FilterStreams& f, Index k, __mmask16 keep) {
 }
 #endif
 
-/// mark_scalar, compact_scalar and place_scalar, 16 candidates at a time where AVX-512 is there.
+#if SILODEM_AVX2
+/// Which of the 4 candidates from k are kept (as keep16, with scalar loads for the gathers).
+inline unsigned keep4(const FilterStreams& f, Index k, double reach) {
+  using avx2::load4;
+  const __m128i vi = _mm_loadu_si128(reinterpret_cast<const __m128i*>(f.ci + k));
+  const __m128i vj = _mm_loadu_si128(reinterpret_cast<const __m128i*>(f.cj + k));
+  const __m256d zero = _mm256_setzero_pd();
+  const __m256d dx = _mm256_sub_pd(load4(f.x, vi), load4(f.x, vj));
+  const __m256d dy = _mm256_sub_pd(load4(f.y, vi), load4(f.y, vj));
+  const __m256d cut = _mm256_add_pd(_mm256_add_pd(load4(f.rad, vi), _mm256_loadu_pd(f.crj + k)),
+                                    _mm256_set1_pd(reach));
+  const __m256d rsq = _mm256_add_pd(_mm256_mul_pd(dx, dx), _mm256_mul_pd(dy, dy));
+  const __m256d keep =
+      _mm256_or_pd(_mm256_cmp_pd(rsq, _mm256_mul_pd(cut, cut), _CMP_LT_OQ),
+                   _mm256_or_pd(_mm256_cmp_pd(_mm256_loadu_pd(f.chx + k), zero, _CMP_NEQ_UQ),
+                                _mm256_cmp_pd(_mm256_loadu_pd(f.chy + k), zero, _CMP_NEQ_UQ)));
+  return static_cast<unsigned>(_mm256_movemask_pd(keep));
+}
+
+/// Stores the kept ones of the 4 candidates from k at entry q on; returns the entry after them.
+inline Index store4(const FilterStreams& f, Index k, Index q, unsigned keep) {
+  using avx2::compress4;
+  const auto ints = [&](Index* out, __m128i v) {
+    _mm_storeu_si128(reinterpret_cast<__m128i*>(out + q), compress4(v, keep));
+  };
+  const auto doubles = [&](double* out, const double* in) {
+    _mm256_storeu_pd(out + q, compress4(_mm256_loadu_pd(in + k), keep));
+  };
+  ints(f.pi, _mm_loadu_si128(reinterpret_cast<const __m128i*>(f.ci + k)));
+  ints(f.pj, _mm_loadu_si128(reinterpret_cast<const __m128i*>(f.cj + k)));
+  ints(f.src, _mm_add_epi32(_mm_set1_epi32(k), avx2::lane4()));
+  doubles(f.pm, f.cm);
+  doubles(f.prj, f.crj);
+  doubles(f.phx, f.chx);
+  doubles(f.phy, f.chy);
+  return q + __builtin_popcount(keep);
+}
+
+/// The 4 marks (one byte each) of a 4-bit mask.
+inline void store_marks4(const FilterStreams& f, Index k, unsigned keep) {
+  std::uint32_t m = 0;
+  for (int l = 0; l < 4; ++l) m |= ((keep >> l) & 1u) << (8 * l);
+  std::memcpy(f.marks + k, &m, sizeof m);
+}
+#endif
+
+/// mark_scalar, compact_scalar and place_scalar, 16 candidates at a time where AVX-512 is
+/// there, 4 where AVX2 is.
 Index mark(const FilterStreams& f, Index k0, Index k1, double reach) {
   Index k = k0, kept = 0;
 #if SILODEM_AVX512
   for (; k + 16 <= k1; k += 16) {
     const __mmask16 keep = keep16(f, k, reach);
     store_marks16(f, k, keep);
+    kept += __builtin_popcount(keep);
+  }
+#elif SILODEM_AVX2
+  for (; k + 4 <= k1; k += 4) {
+    const unsigned keep = keep4(f, k, reach);
+    store_marks4(f, k, keep);
     kept += __builtin_popcount(keep);
   }
 #endif
@@ -157,6 +211,14 @@ void compact(const FilterStreams& f, Index k0, Index k1, Index q, Index q_end) {
     const __m128i m = _mm_loadu_si128(reinterpret_cast<const __m128i*>(f.marks + k));
     q = store16(f, k, q, _mm_test_epi8_mask(m, m));
   }
+#elif SILODEM_AVX2
+  for (; k + 4 <= k1 && q + 4 <= q_end; k += 4) {
+    std::uint32_t m;
+    std::memcpy(&m, f.marks + k, sizeof m);
+    // Bit l of the mask from byte l of the marks (each 0 or 1).
+    const unsigned keep = (m & 1u) | ((m >> 7) & 2u) | ((m >> 14) & 4u) | ((m >> 21) & 8u);
+    q = store4(f, k, q, keep);
+  }
 #endif
   compact_scalar(f, k, k1, q, q_end);
 }
@@ -168,6 +230,12 @@ Index place(const FilterStreams& f, Index k0, Index k1, Index q, double reach) {
     const __mmask16 keep = keep16(f, k, reach);
     store_marks16(f, k, keep);
     q = store16(f, k, q, keep);
+  }
+#elif SILODEM_AVX2
+  for (; k + 4 <= k1; k += 4) {
+    const unsigned keep = keep4(f, k, reach);
+    store_marks4(f, k, keep);
+    q = store4(f, k, q, keep);
   }
 #endif
   return place_scalar(f, k, k1, q, reach);

@@ -126,7 +126,9 @@ TEST(NearListTeam, FilterAfterABuildIsTheSameForAnyTeamAndSplit) {
                              std::numeric_limits<double>::infinity()}) {
     SCOPED_TRACE(::testing::Message() << "reach " << reach);
     const Filtered one = filtered(fresh, sim.candidates(), s, reach, From::kBuild, {0, nblocks});
-    if (reach > 1.0) EXPECT_EQ(one.list.num_pairs(), sim.candidates().num_pairs());
+    if (reach > 1.0) {
+      EXPECT_EQ(one.list.num_pairs(), sim.candidates().num_pairs());
+    }
     for (const int parts : {2, 3, 7}) {
       const std::vector<int> bounds = random_bounds(parts, nblocks, rng);
       SCOPED_TRACE(::testing::Message() << parts << " threads");
