@@ -113,7 +113,8 @@ int main(int argc, char** argv) {
   long chunk = 100;
   app.add_option("--chunk", chunk,
                  "steps per timed chunk: also prints the fastest chunk's ns per particle-step, "
-                 "which contention from other guests on the host disturbs least")
+                 "which contention from other guests on the host disturbs least (inf if the run is "
+                 "shorter than one chunk)")
       ->check(CLI::PositiveNumber);
   bool churn = false;
   app.add_flag("--touch-churn", churn,
@@ -128,11 +129,11 @@ int main(int argc, char** argv) {
   const auto t0 = std::chrono::steady_clock::now();
   sim.setup();
   TouchChurn touch_churn;
-  // As a run does (RunDriver): fused steps in one parallel region, the others one by one.
   // The fastest chunk of `chunk` steps (timed between steps; the first starts after setup).
   double best_chunk = std::numeric_limits<double>::infinity();
   long in_chunk = 0;
   auto chunk_start = std::chrono::steady_clock::now();
+  // As a run does (RunDriver): fused steps in one parallel region, the others one by one.
   const auto between = [&] {
     if (churn) touch_churn.observe(sim);
     if (++in_chunk == chunk) {
@@ -143,7 +144,6 @@ int main(int argc, char** argv) {
     }
     return true;
   };
-  chunk_start = std::chrono::steady_clock::now();
   sim.advance(steps, between);
   const auto t1 = std::chrono::steady_clock::now();
   const double sec = std::chrono::duration<double>(t1 - t0).count();

@@ -63,11 +63,6 @@ inline __m128i first_lanes(int left) {
 /// The 32-bit lane mask widened to the 4 doubles' lanes.
 inline __m256i widen(__m128i mask) { return _mm256_cvtepi32_epi64(mask); }
 
-/// base[idx[l]] for the lanes of `live` (the others read nothing and are zero).
-inline __m256d gather4(const double* base, __m128i idx, __m256i live) {
-  return _mm256_mask_i32gather_pd(_mm256_setzero_pd(), base, idx, _mm256_castsi256_pd(live), 8);
-}
-
 /// base[idx[l]] from four scalar loads: on Zen 3 these are faster than a gather instruction.
 inline __m256d load4(const double* base, __m128i idx) {
   const auto lo = static_cast<unsigned long long>(_mm_cvtsi128_si64(idx));
