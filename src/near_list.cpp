@@ -181,6 +181,13 @@ inline void store_marks4(const FilterStreams& f, Index k, unsigned keep) {
   for (int l = 0; l < 4; ++l) m |= ((keep >> l) & 1u) << (8 * l);
   std::memcpy(f.marks + k, &m, sizeof m);
 }
+
+/// The 4-bit mask of the 4 marks from k (bit l from byte l, each 0 or 1).
+inline unsigned load_marks4(const FilterStreams& f, Index k) {
+  std::uint32_t m;
+  std::memcpy(&m, f.marks + k, sizeof m);
+  return (m & 1u) | ((m >> 7) & 2u) | ((m >> 14) & 4u) | ((m >> 21) & 8u);
+}
 #endif
 
 /// mark_scalar, compact_scalar and place_scalar, 16 candidates at a time where AVX-512 is
@@ -212,13 +219,7 @@ void compact(const FilterStreams& f, Index k0, Index k1, Index q, Index q_end) {
     q = store16(f, k, q, _mm_test_epi8_mask(m, m));
   }
 #elif SILODEM_AVX2
-  for (; k + 4 <= k1 && q + 4 <= q_end; k += 4) {
-    std::uint32_t m;
-    std::memcpy(&m, f.marks + k, sizeof m);
-    // Bit l of the mask from byte l of the marks (each 0 or 1).
-    const unsigned keep = (m & 1u) | ((m >> 7) & 2u) | ((m >> 14) & 4u) | ((m >> 21) & 8u);
-    q = store4(f, k, q, keep);
-  }
+  for (; k + 4 <= k1 && q + 4 <= q_end; k += 4) q = store4(f, k, q, load_marks4(f, k));
 #endif
   compact_scalar(f, k, k1, q, q_end);
 }

@@ -184,8 +184,9 @@ int select_contacts(const ParticleStore& s, NeighborList& list, Index k0, Index 
   using avx2::compress4, avx2::load4;
   const __m256d zero = _mm256_setzero_pd();
   const auto n_store = static_cast<Index>(s.size());
-  // Four entries at a time. The partners by scalar loads: Zen 3's gathers are slower, and
-  // AVX2 has no two-source permute of doubles to pick them from their windows. Whole groups
+  // Four entries at a time. The partners by scalar loads: with the owners' window they beat
+  // gathers of all five fields on Zen 3 (bench/RESULTS.md), and AVX2 has no two-source
+  // permute of doubles to pick the partners from their windows. Whole groups
   // load plainly; the last, partial one by masked loads (its dead lanes read nothing and
   // index particle 0).
   const auto group = [&]<bool Whole>(Index k, int left) {
@@ -199,8 +200,9 @@ int select_contacts(const ParticleStore& s, NeighborList& list, Index k0, Index 
     };
     const __m128i vi = ints(owner + k);
     const __m128i vj = ints(partner + k);
-    // The owners from a window of 8 particles where they fit, else like the partners.
-    const Index base = std::min(owner[k], n_store - 8);
+    // The owners from a window of 8 particles from the first (lane 0 is always live) where
+    // they fit, else like the partners.
+    const Index base = std::min(_mm_cvtsi128_si32(vi), n_store - 8);
     const __m128i rel = _mm_sub_epi32(vi, _mm_set1_epi32(base));
     __m256d xi, yi, ri;
     if (n_store >= 8 && avx2::inside8(rel, live)) {
@@ -226,7 +228,7 @@ int select_contacts(const ParticleStore& s, NeighborList& list, Index k0, Index 
     const __m256d had = _mm256_or_pd(_mm256_cmp_pd(hxs, zero, _CMP_NEQ_UQ),
                                      _mm256_cmp_pd(hys, zero, _CMP_NEQ_UQ));
     const __m256i stopped = _mm256_castpd_si256(_mm256_andnot_pd(touch, had));
-    // Contacts end rarely: the masked stores (slow on AMD) almost never run.
+    // Contacts end rarely: the masked stores run only for a group where one did.
     if (!_mm256_testz_si256(stopped, stopped)) {
       _mm256_maskstore_pd(hx + k, stopped, zero);
       _mm256_maskstore_pd(hy + k, stopped, zero);
