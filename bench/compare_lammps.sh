@@ -65,7 +65,12 @@ lammps_ns() {  # ranks [pin prefix...] -> ns per particle-step
 silodem_ns() {  # threads [pin prefix...] -> ns per particle-step (wall clock)
   local t=$1
   shift
-  OMP_NUM_THREADS=$t "$@" "$bin" --steps "$steps" --data "$data" | sed -n 's/.* ns_per_particle_step=\([0-9.]*\).*/\1/p'
+  OMP_NUM_THREADS=$t "$@" "$bin" --steps "$steps" --data "$data" >"$work/s.out"
+  sed -n 's/.* ns_per_particle_step=\([0-9.]*\).*/\1/p' "$work/s.out"
+}
+sweep_wait() {  # -> ", faster thread waits N % of a sweep" for the last multi-thread silodem run
+  sed -n 's/.* spread_over_longest=\([0-9.]*\).*/\1/p' "$work/s.out" |
+    awk '{printf ", faster thread waits %.1f %% of a sweep", 100 * $1}'
 }
 
 echo "machine: $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | xargs), $(nproc --all) cores; date: $(date -u +%Y-%m-%dT%H:%MZ)"
@@ -99,7 +104,7 @@ run_pair() {  # tag label ranks-and-threads [pin prefix...]: one LAMMPS and one 
   shift 3
   l=$(measured "lammps np=$n$label" "$(lammps_ns "$n" "$@")")
   s=$(measured "silodem threads=$n$label" "$(silodem_ns "$n" "$@")")
-  echo "repeat $r:$label lammps np=$n ${l} ns/particle-step | silodem threads=$n ${s} ns/particle-step"
+  echo "repeat $r:$label lammps np=$n ${l} ns/particle-step | silodem threads=$n ${s} ns/particle-step$(sweep_wait)"
   keep_best "l$tag" "$l"
   keep_best "s$tag" "$s"
 }

@@ -169,6 +169,16 @@ int main(int argc, char** argv) {
   for (std::size_t t = 0; t < sim.thread_shares().size(); ++t)
     std::printf("%s%.3f", t ? "," : "", sim.thread_shares()[t]);
   std::printf("\n");
+  // The sweeps' times per thread and their mean spread per step, the faster threads' wait.
+  const SweepTiming& st = sim.sweep_timing();
+  if (st.threads() > 1) {
+    std::printf("sweep_steps=%ld sweep_us=", st.steps());
+    for (int t = 0; t < st.threads(); ++t) std::printf("%s%.2f", t ? "," : "", st.mean(t) * 1e6);
+    std::printf(" sweep_sd_us=");
+    for (int t = 0; t < st.threads(); ++t) std::printf("%s%.2f", t ? "," : "", st.sd(t) * 1e6);
+    std::printf(" sweep_spread_us=%.2f spread_over_longest=%.3f\n", st.mean_spread() * 1e6,
+                st.mean_longest() > 0.0 ? st.mean_spread() / st.mean_longest() : 0.0);
+  }
   if (churn) touch_churn.print();
   return 0;
 }

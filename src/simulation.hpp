@@ -119,6 +119,8 @@ class Simulation {
   std::int64_t fused_steps() const { return fused_steps_; }
   /// The fused sweep's current shares of the work per thread (ThreadBalance).
   const std::vector<double>& thread_shares() const { return balance_.current(); }
+  /// The fused sweeps' per-thread times (empty on one thread).
+  const SweepTiming& sweep_timing() const { return balance_.timing(); }
   /// Ids of grains taken out because they fell out of the grid (recirculation off only).
   const std::vector<ParticleId>& lost() const { return lost_; }
   const std::vector<Index>& wall_candidates() const { return wall_candidates_; }

@@ -1,6 +1,8 @@
 #pragma once
 #include <vector>
 
+#include "sweep_timing.hpp"
+
 namespace silodem {
 
 /// Shares of the fused step's work per thread, in proportion to each thread's measured speed
@@ -19,9 +21,12 @@ class ThreadBalance {
   /// Folds the recorded sweeps into the speeds and the shares (once per step, by one thread
   /// while the others wait).
   void update();
+  /// The recorded sweeps' statistics since the team last changed size.
+  const SweepTiming& timing() const { return timing_; }
 
  private:
   std::vector<double> speed_, shares_, seconds_;
+  SweepTiming timing_;
   std::vector<long> work_;
 };
 
