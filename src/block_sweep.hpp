@@ -77,19 +77,34 @@ void sweep_run(int nblocks, BlockRun run, SweepMarks& marks, long epoch, Drift&&
   // A block is finished after the later of pairs(b - 1) and pairs(b), the two that write it:
   // for an even b > 0 that is pairs(b - 1) (its owner finishes both), else pairs(b).
   if (f % 2 == 1) drift_blocks(f, f + 1);  // a neighbouring run's even block waits for it
-  for (int e = f + f % 2; e < l; e += 2) {
+  const auto pair_even = [&](int e) {
     const bool next_mine = e + 1 < l;
     drift_blocks(e, next_mine ? e + 2 : e + 1);
     if (!next_mine && e + 1 < nblocks) wait(marks.drifted(e + 1));
     pair_block(e);  // reads and writes blocks e and e + 1
+  };
+  const auto pair_odd = [&](int o) {
+    if (!mine(o - 1)) wait(marks.paired(o - 1));
+    pair_block(o);
+    finish(o, o + 2);
+  };
+  // Where runs meet at an odd block, the run above pairs it after this run's last (even)
+  // block: this run pairs that one after its first blocks instead of at the end of its sweep,
+  // and the run above pairs its odd first block after its second even one, so neither waits.
+  const int seam = (l - 1) % 2 == 0 && l < nblocks ? l - 1 : -1;
+  bool seam_paired = false;
+  const bool first_odd = f % 2 == 1 && f + 1 < l;
+  for (int e = f + f % 2; e < l; e += 2) {
+    if (e != seam || !seam_paired) pair_even(e);
     if (e == 0) finish(0, 1);
-    const int o = e - 1;
-    if (o >= f) {
-      if (!mine(o - 1)) wait(marks.paired(o - 1));
-      pair_block(o);
-      finish(o, e + 1);
+    if (e - 1 > f) pair_odd(e - 1);
+    if (first_odd && e == f + 3) pair_odd(f);
+    if (seam >= 0 && !seam_paired) {
+      if (e != seam) pair_even(seam);
+      seam_paired = true;
     }
   }
+  if (first_odd && f + 3 >= l) pair_odd(f);
   // The run's last block, if odd, needs the next run's first (even) block paired.
   const int last = l - 1;
   if (last % 2 == 1) {

@@ -12,10 +12,11 @@ long block_work(const NeighborList& list, int b) {
              : list.row_begin[list.block_row_begin[b + 1]] - list.row_begin[list.block_row_begin[b]];
 }
 
-/// Blocks go in pairs (2k, 2k + 1) to the thread whose share of the work holds the pair's
-/// middle: owners never decrease, so each thread's blocks are contiguous, and every run but
-/// the first starts at an even block, where the fused step's sweep needs no wait.
-/// owner_of(2 x middle, 2 x total work) names the thread of a pair.
+/// Each block goes to the thread whose share of the work holds the block's middle: owners
+/// never decrease, so each thread's blocks are contiguous. A run may start at an odd block
+/// (the fused sweep then pairs the run below's last, even block first: block_sweep.hpp), so
+/// a run's work is within half a block of its share at each end.
+/// owner_of(2 x middle, 2 x total work) names the thread of a block.
 template <class Owner>
 BlockRun run_of(const NeighborList& list, int t, int nt, Owner&& owner_of) {
   const int nblocks = static_cast<int>(list.block_row_begin.size()) - 1;
@@ -26,8 +27,8 @@ BlockRun run_of(const NeighborList& list, int t, int nt, Owner&& owner_of) {
   BlockRun run{nblocks, nblocks};
   long before = 0;
   bool started = false;
-  for (int b = 0; b < nblocks; b += 2) {
-    const long e = block_work(list, b) + (b + 1 < nblocks ? block_work(list, b + 1) : 0);
+  for (int b = 0; b < nblocks; ++b) {
+    const long e = block_work(list, b);
     const long owner = std::min<long>(nt - 1, owner_of(2 * before + e, 2 * total));
     if (owner >= t && !started) {
       run.first = b;

@@ -17,8 +17,8 @@ long block_work_of(const NeighborList& list, int b) {
 }
 
 /// The reference scene's list after setup, with its block count, total work and the largest
-/// work of a pair of blocks (runs are made of pairs (2k, 2k + 1)): a run may differ from its
-/// share by at most that.
+/// work of one block: a block goes to the thread whose share holds its middle, so a run may
+/// differ from its share by at most half a block at each end, at most the largest block.
 struct ReferenceBlocks {
   ReferenceBlocks()
       : d(read_lammps_data(test::data_path("settled_w40_mu0.1.data"), 2)),
@@ -26,8 +26,7 @@ struct ReferenceBlocks {
     sim.setup();
     nblocks = static_cast<int>(sim.list().block_row_begin.size()) - 1;
     for (int b = 0; b < nblocks; ++b) total += block_work_of(sim.list(), b);
-    for (int b = 0; b < nblocks; b += 2)
-      largest = std::max(largest, run_work(sim.list(), {b, std::min(b + 2, nblocks)}));
+    for (int b = 0; b < nblocks; ++b) largest = std::max(largest, block_work_of(sim.list(), b));
   }
   LammpsData d;
   Simulation sim;
@@ -46,12 +45,8 @@ TEST(ThreadBlocks, RunsCoverEveryBlockOnceInOrderAndBalanceTheWork) {
     for (int t = 0; t < nt; ++t) {
       const BlockRun run = thread_block_run(list, t, nt);
       EXPECT_EQ(run.first, next) << "thread " << t << " of " << nt;
-      // The fused step's sweep needs no wait at an even start.
-      EXPECT_TRUE(run.first == run.last || run.first % 2 == 0) << "thread " << t << " of " << nt;
       EXPECT_LE(run.first, run.last);
       next = run.last;
-      // A pair of blocks goes to the thread whose share holds its middle: a run differs from
-      // its share by at most half a pair at each end, so by at most the largest pair.
       const double share = static_cast<double>(total) / nt;
       EXPECT_LE(std::abs(static_cast<double>(run_work(list, run)) - share),
                 static_cast<double>(largest))
@@ -79,8 +74,8 @@ TEST(ThreadBlocks, ParticleSharesCoverTheStoreOnceInOrder) {
   }
 }
 
-// Unequal shares (a faster core takes more): still contiguous runs in thread order from even
-// blocks, covering every block once, each within one pair of blocks of its share of the work.
+// Unequal shares (a faster core takes more): still contiguous runs in thread order, covering
+// every block once, each within the largest block of its share of the work.
 TEST(ThreadBlocks, WeightedRunsFollowTheShares) {
   const ReferenceBlocks ref;
   const NeighborList& list = ref.sim.list();
@@ -94,7 +89,6 @@ TEST(ThreadBlocks, WeightedRunsFollowTheShares) {
     for (int t = 0; t < nt; ++t) {
       const BlockRun run = thread_block_run(list, t, nt, shares);
       EXPECT_EQ(run.first, next) << "thread " << t << " of " << nt;
-      EXPECT_TRUE(run.first == run.last || run.first % 2 == 0) << "thread " << t << " of " << nt;
       next = run.last;
       EXPECT_LE(std::abs(static_cast<double>(run_work(list, run)) - shares[t] * total),
                 static_cast<double>(largest))
