@@ -8,8 +8,8 @@
 namespace silodem {
 
 /// The blocks [first, last) thread t of nt works on in every colour: one contiguous run with
-/// about 1/nt of the list's estimated work (NeighborList::block_work), starting at an even
-/// block (the runs are made of pairs of blocks). Runs far apart keep threads off each other's cache
+/// about 1/nt of the list's estimated work (NeighborList::block_work), within half a block at
+/// each end (a run may start at an odd block: block_sweep.hpp). Runs far apart keep threads off each other's cache
 /// lines, and the same run in the integrator keeps a thread on the particles it wrote. Which
 /// thread takes a block never changes a result (blocks of one colour are independent).
 struct BlockRun {
