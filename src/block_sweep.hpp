@@ -56,33 +56,57 @@ class SweepMarks {
 /// 0, 2, 1, 4, 3, ... Across the ends of a run it waits on the neighbouring runs' marks
 /// instead of a barrier per colour. The runs cover every block once; the caller waits for the
 /// whole team after the sweep.
+namespace detail {
+
+/// What both directions of a run's sweep share: the run, its neighbours' marks, and the
+/// drift and pairs calls that publish them.
+template <class Drift, class Pairs>
+struct RunSteps {
+  int nblocks, f, l;
+  SweepMarks& marks;
+  long epoch;
+  Drift& drift;
+  Pairs& pairs;
+  int team = omp_get_num_threads();
+
+  bool mine(int b) const { return b >= f && b < l; }
+  void wait(std::atomic<long>& mark) const {
+    TeamBarrier::spin_until(team, [&] { return mark.load(std::memory_order_acquire) == epoch; });
+  }
+  void drift_blocks(int b0, int b1) {
+    drift(b0, b1);
+    for (int b = b0; b < b1; ++b) marks.drifted(b).store(epoch, std::memory_order_release);
+  }
+  void pair_block(int b) {
+    pairs(b);
+    marks.paired(b).store(epoch, std::memory_order_release);
+  }
+  /// Drifts even block e and, if it is this run's, e + 1 (else waits for that run's drift),
+  /// then pairs e: pairs(e) reads and writes blocks e and e + 1.
+  void pair_even(int e) {
+    const bool next_mine = e + 1 < l;
+    drift_blocks(e, next_mine ? e + 2 : e + 1);
+    if (!next_mine && e + 1 < nblocks) wait(marks.drifted(e + 1));
+    pair_block(e);
+  }
+};
+
+}  // namespace detail
+
 template <class Drift, class Pairs, class Finish>
 void sweep_run(int nblocks, BlockRun run, SweepMarks& marks, long epoch, Drift&& drift,
                Pairs&& pairs, Finish&& finish) {
   const int f = run.first, l = run.last;
   if (f >= l) return;
-  const int team = omp_get_num_threads();
-  const auto mine = [&](int b) { return b >= f && b < l; };
-  const auto wait = [&](std::atomic<long>& mark) {
-    TeamBarrier::spin_until(team, [&] { return mark.load(std::memory_order_acquire) == epoch; });
-  };
-  const auto drift_blocks = [&](int b0, int b1) {
-    drift(b0, b1);
-    for (int b = b0; b < b1; ++b) marks.drifted(b).store(epoch, std::memory_order_release);
-  };
-  const auto pair_block = [&](int b) {
-    pairs(b);
-    marks.paired(b).store(epoch, std::memory_order_release);
-  };
+  detail::RunSteps<Drift, Pairs> r{nblocks, f, l, marks, epoch, drift, pairs};
+  const auto mine = [&](int b) { return r.mine(b); };
+  const auto wait = [&](std::atomic<long>& mark) { r.wait(mark); };
+  const auto drift_blocks = [&](int b0, int b1) { r.drift_blocks(b0, b1); };
+  const auto pair_block = [&](int b) { r.pair_block(b); };
   // A block is finished after the later of pairs(b - 1) and pairs(b), the two that write it:
   // for an even b > 0 that is pairs(b - 1) (its owner finishes both), else pairs(b).
   if (f % 2 == 1) drift_blocks(f, f + 1);  // a neighbouring run's even block waits for it
-  const auto pair_even = [&](int e) {
-    const bool next_mine = e + 1 < l;
-    drift_blocks(e, next_mine ? e + 2 : e + 1);
-    if (!next_mine && e + 1 < nblocks) wait(marks.drifted(e + 1));
-    pair_block(e);  // reads and writes blocks e and e + 1
-  };
+  const auto pair_even = [&](int e) { r.pair_even(e); };
   const auto pair_odd = [&](int o) {
     if (!mine(o - 1)) wait(marks.paired(o - 1));
     pair_block(o);
@@ -115,24 +139,42 @@ void sweep_run(int nblocks, BlockRun run, SweepMarks& marks, long epoch, Drift&&
   }
 }
 
-/// The same step as sweep_run over all blocks on one thread, from the last block down to
-/// the first: the same tasks in an order with the same per-particle order of contributions
-/// (an even block's pairs before its odd neighbours'), so the same bits. Started from the end
-/// that a sweep upwards touched last, it finds those blocks still in cache.
+/// sweep_run's step from the top of the run down, for the sweeps that alternate with upward
+/// ones, so that each thread starts on the blocks it touched last, still in its cache. The
+/// same dependencies, so the same bits: an odd block's pairs after both even neighbours',
+/// a block finished after both pair passes that write it. At the run's top the order is the
+/// run above's first blocks' order upwards, so neither waits long: an even first block above
+/// is paired by that run first thing (below), an odd one last. At the bottom, an even first
+/// block is paired first (the run below, sweeping down, pairs its odd last block early),
+/// an odd one last (after the run below's even last block, which it pairs first).
 template <class Drift, class Pairs, class Finish>
-void sweep_down_serial(int nblocks, Drift&& drift, Pairs&& pairs, Finish&& finish) {
-  // Pairs of blocks (e, e + 1), e even, from the top down: block e + 1 is paired after its
-  // even neighbours e and e + 2, then finished with block e + 2 (both complete).
-  for (int e = (nblocks - 1) / 2 * 2; e >= 0; e -= 2) {
-    const int hi = std::min(e + 2, nblocks);
-    drift(e, hi);
-    pairs(e);
-    if (e + 1 < nblocks) {
-      pairs(e + 1);
-      finish(e + 1, std::min(e + 3, nblocks));
+void sweep_run_down(int nblocks, BlockRun run, SweepMarks& marks, long epoch, Drift&& drift,
+                    Pairs&& pairs, Finish&& finish) {
+  const int f = run.first, l = run.last;
+  if (f >= l) return;
+  detail::RunSteps<Drift, Pairs> r{nblocks, f, l, marks, epoch, drift, pairs};
+  const bool early_bottom = f % 2 == 0 && f > 0;
+  if (f % 2 == 1) r.drift_blocks(f, f + 1);  // the run below's last (even) block reads it
+  if (early_bottom) r.pair_even(f);
+  // Even blocks from the top down, each followed by the odd block above it (its even
+  // neighbours are then both paired) and that one's finish, which completes both.
+  for (int e = (l - 1) / 2 * 2; e >= f; e -= 2) {
+    if (e != f || !early_bottom) r.pair_even(e);
+    const int o = e + 1;
+    if (o < l) {
+      if (o + 1 < nblocks && !r.mine(o + 1)) r.wait(marks.paired(o + 1));
+      r.pair_block(o);
+      finish(o, std::min(o + 2, nblocks));
     }
+    if (e == 0) finish(0, 1);
   }
-  if (nblocks > 0) finish(0, 1);
+  // An odd first block: after the run below's even last block and its own even neighbour.
+  if (f % 2 == 1) {
+    r.wait(marks.paired(f - 1));
+    if (f + 1 < nblocks && !r.mine(f + 1)) r.wait(marks.paired(f + 1));
+    r.pair_block(f);
+    finish(f, std::min(f + 2, nblocks));
+  }
 }
 
 }  // namespace silodem

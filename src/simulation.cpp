@@ -252,11 +252,10 @@ DriftReport Simulation::fused_sweep_team(bool pending, const WatchLines& lines,
                             within(floor_candidates_), true);
     next = merge_reports(next, predict_kick_drift(store_, p.dt, g, lines, lo, hi));
   };
-  // One thread sweeps upwards and downwards in turn, starting where the sweep before ended,
-  // on the blocks still in cache (the same bits either way). A team sweeps upwards only: a
-  // team's downward sweep was slower (bench/RESULTS.md).
-  if (omp_get_num_threads() == 1 && sweep_epoch_ % 2 == 1)
-    sweep_down_serial(nblocks, drift, pairs, finish);
+  // Each thread sweeps its run upwards and downwards in turn, starting where the sweep
+  // before ended, on the blocks still in its cache (the same bits either way).
+  if (sweep_epoch_ % 2 == 1)
+    sweep_run_down(nblocks, run, marks_, sweep_epoch_, drift, pairs, finish);
   else
     sweep_run(nblocks, run, marks_, sweep_epoch_, drift, pairs, finish);
   // The sweep's own time, before the closing wait: what this thread's share cost it.

@@ -4,7 +4,8 @@
 // (even) neighbours', a block finished after both pair passes that write it. Many block
 // counts, team sizes (oversubscribed included) and splits into runs (even starts as the
 // step uses, odd starts and empty runs too), with uneven work per call to vary the timing;
-// the one-thread downward sweep (sweep_down_serial) for many block counts.
+// upwards (sweep_run), downwards (sweep_run_down) and alternating, as the step does, on the
+// same marks.
 #include "block_sweep.hpp"
 
 #include <gtest/gtest.h>
@@ -45,9 +46,11 @@ std::vector<BlockRun> runs_from(const std::vector<int>& cuts) {
   return runs;
 }
 
-/// down: sweep_down_serial instead of sweep_run (one run, one thread).
+/// Which sweep each epoch runs; kAlternate is the step's: downwards in odd epochs.
+enum class Direction { kUp, kDown, kAlternate };
+
 void check_sweep(int nblocks, const std::vector<BlockRun>& runs, unsigned seed,
-                 bool down = false) {
+                 Direction direction = Direction::kUp) {
   const int nt = static_cast<int>(runs.size());
   CallLog drift(nblocks), pairs(nblocks), finish(nblocks);
   std::atomic<long> clock{0};
@@ -62,7 +65,9 @@ void check_sweep(int nblocks, const std::vector<BlockRun>& runs, unsigned seed,
   };
   SweepMarks marks;
   marks.resize(nblocks);
-  for (long epoch = 1; epoch <= 2; ++epoch) {  // a second sweep reuses the marks
+  for (long epoch = 1; epoch <= 3; ++epoch) {  // later sweeps reuse the marks
+    const bool down = direction == Direction::kDown ||
+                      (direction == Direction::kAlternate && epoch % 2 == 1);
     for (int b = 0; b < nblocks; ++b) drift.calls[b] = pairs.calls[b] = finish.calls[b] = 0;
 #pragma omp parallel num_threads(nt)
     {
@@ -75,12 +80,12 @@ void check_sweep(int nblocks, const std::vector<BlockRun>& runs, unsigned seed,
         for (int b = b0; b < b1; ++b) stamp(finish, b, [&] { busy(weight[b] / 2); });
       };
       if (down)
-        sweep_down_serial(nblocks, drift_call, pairs_call, finish_call);
+        sweep_run_down(nblocks, run, marks, epoch, drift_call, pairs_call, finish_call);
       else
         sweep_run(nblocks, run, marks, epoch, drift_call, pairs_call, finish_call);
     }
     const std::string at = "nblocks " + std::to_string(nblocks) + " threads " + std::to_string(nt) +
-                           " seed " + std::to_string(seed);
+                           " seed " + std::to_string(seed) + (down ? " down" : " up");
     for (int b = 0; b < nblocks; ++b) {
       ASSERT_EQ(drift.calls[b], 1) << "block " << b << " drifted, " << at;
       ASSERT_EQ(pairs.calls[b], 1) << "block " << b << " paired, " << at;
@@ -106,35 +111,45 @@ void check_sweep(int nblocks, const std::vector<BlockRun>& runs, unsigned seed,
   }
 }
 
-TEST(BlockSweep, EvenRunStartsKeepTheColourOrder) {
+TEST(BlockSweep, EqualRunsKeepTheColourOrder) {
   for (int nblocks : {1, 2, 3, 8, 35})
     for (int nt : {1, 2, 3, 7}) {
-      // Pairs of blocks to threads, as thread_block_run makes them (some runs may be empty).
+      // Single blocks to threads in equal numbers (some runs may be empty), both ways in turn.
       std::vector<int> cuts{0};
-      const int pairs = (nblocks + 1) / 2;
-      for (int t = 1; t < nt; ++t) cuts.push_back(std::min(nblocks, 2 * (pairs * t / nt)));
+      for (int t = 1; t < nt; ++t) cuts.push_back(nblocks * t / nt);
       cuts.push_back(nblocks);
-      check_sweep(nblocks, runs_from(cuts), static_cast<unsigned>(nblocks * 10 + nt));
+      check_sweep(nblocks, runs_from(cuts), static_cast<unsigned>(nblocks * 10 + nt),
+                  Direction::kAlternate);
     }
 }
 
 TEST(BlockSweep, AnySplitIntoRunsKeepsTheColourOrder) {
   // Odd starts and empty runs make threads wait on each other's marks in both directions.
-  std::mt19937 rng(12345);
-  for (int trial = 0; trial < 60; ++trial) {
-    const int nblocks = 1 + static_cast<int>(rng() % 20);
-    const int nt = 1 + static_cast<int>(rng() % 5);
-    std::vector<int> cuts{0};
-    for (int t = 1; t < nt; ++t) cuts.push_back(static_cast<int>(rng() % (nblocks + 1)));
-    cuts.push_back(nblocks);
-    std::sort(cuts.begin() + 1, cuts.end() - 1);
-    check_sweep(nblocks, runs_from(cuts), static_cast<unsigned>(trial));
+  for (const Direction direction : {Direction::kUp, Direction::kDown, Direction::kAlternate}) {
+    std::mt19937 rng(12345);
+    for (int trial = 0; trial < 60; ++trial) {
+      const int nblocks = 1 + static_cast<int>(rng() % 20);
+      const int nt = 1 + static_cast<int>(rng() % 5);
+      std::vector<int> cuts{0};
+      for (int t = 1; t < nt; ++t) cuts.push_back(static_cast<int>(rng() % (nblocks + 1)));
+      cuts.push_back(nblocks);
+      std::sort(cuts.begin() + 1, cuts.end() - 1);
+      check_sweep(nblocks, runs_from(cuts), static_cast<unsigned>(trial), direction);
+    }
   }
 }
 
-TEST(BlockSweep, DownwardSerialSweepKeepsTheColourOrder) {
+TEST(BlockSweep, OneThreadSweepsDownKeepTheColourOrder) {
   for (int nblocks = 1; nblocks <= 40; ++nblocks)
-    check_sweep(nblocks, {{0, nblocks}}, static_cast<unsigned>(nblocks), true);
+    check_sweep(nblocks, {{0, nblocks}}, static_cast<unsigned>(nblocks), Direction::kDown);
+}
+
+TEST(BlockSweep, EverySingleBlockSplitKeepsTheColourOrderBothWays) {
+  // Two threads meeting at each block in turn: the seams at odd and at even blocks.
+  for (int nblocks : {2, 3, 6, 9})
+    for (int cut = 0; cut <= nblocks; ++cut)
+      check_sweep(nblocks, {{0, cut}, {cut, nblocks}}, static_cast<unsigned>(cut),
+                  Direction::kAlternate);
 }
 
 }  // namespace
