@@ -42,20 +42,6 @@ class SweepMarks {
   int size_ = 0;
 };
 
-/// One thread's part of the fused step over its run of blocks [run.first, run.last):
-/// drift(b0, b1) kick-drifts the particles of blocks [b0, b1), pairs(b) adds block b's pair
-/// forces, finish(b0, b1) does what needs the forces of blocks [b0, b1) complete (walls, the
-/// next step's report). Neighbouring blocks are drifted and finished in one call: their
-/// particles are contiguous, and a longer range wastes less of the last SIMD vector.
-///
-/// The order is the colour order's dependency graph, not the colour order itself: a block
-/// writes its own and the next block column, so pairs(b) of an odd b runs after pairs(b - 1)
-/// and pairs(b + 1), as when the even colour runs first. Every particle's forces are then summed
-/// in the same order as colour by colour (the same bits), whatever the thread count, while
-/// each block's particles are drifted, paired and finished together: the sweep goes
-/// 0, 2, 1, 4, 3, ... Across the ends of a run it waits on the neighbouring runs' marks
-/// instead of a barrier per colour. The runs cover every block once; the caller waits for the
-/// whole team after the sweep.
 namespace detail {
 
 /// What both directions of a run's sweep share: the run, its neighbours' marks, and the
@@ -91,25 +77,16 @@ struct RunSteps {
   }
 };
 
-}  // namespace detail
-
-template <class Drift, class Pairs, class Finish>
-void sweep_run(int nblocks, BlockRun run, SweepMarks& marks, long epoch, Drift&& drift,
-               Pairs&& pairs, Finish&& finish) {
-  const int f = run.first, l = run.last;
-  if (f >= l) return;
-  detail::RunSteps<Drift, Pairs> r{nblocks, f, l, marks, epoch, drift, pairs};
-  const auto mine = [&](int b) { return r.mine(b); };
-  const auto wait = [&](std::atomic<long>& mark) { r.wait(mark); };
-  const auto drift_blocks = [&](int b0, int b1) { r.drift_blocks(b0, b1); };
-  const auto pair_block = [&](int b) { r.pair_block(b); };
+/// The upward sweep of run [r.f, r.l) (sweep_run).
+template <class Steps, class Finish>
+void sweep_up(Steps& r, Finish& finish) {
+  const int f = r.f, l = r.l, nblocks = r.nblocks;
   // A block is finished after the later of pairs(b - 1) and pairs(b), the two that write it:
   // for an even b > 0 that is pairs(b - 1) (its owner finishes both), else pairs(b).
-  if (f % 2 == 1) drift_blocks(f, f + 1);  // a neighbouring run's even block waits for it
-  const auto pair_even = [&](int e) { r.pair_even(e); };
+  if (f % 2 == 1) r.drift_blocks(f, f + 1);  // a neighbouring run's even block waits for it
   const auto pair_odd = [&](int o) {
-    if (!mine(o - 1)) wait(marks.paired(o - 1));
-    pair_block(o);
+    if (!r.mine(o - 1)) r.wait(r.marks.paired(o - 1));
+    r.pair_block(o);
     finish(o, o + 2);
   };
   // Where runs meet at an odd block, the run above pairs it after this run's last (even)
@@ -119,12 +96,12 @@ void sweep_run(int nblocks, BlockRun run, SweepMarks& marks, long epoch, Drift&&
   bool seam_paired = false;
   const bool first_odd = f % 2 == 1 && f + 1 < l;
   for (int e = f + f % 2; e < l; e += 2) {
-    if (e != seam || !seam_paired) pair_even(e);
+    if (e != seam || !seam_paired) r.pair_even(e);
     if (e == 0) finish(0, 1);
     if (e - 1 > f) pair_odd(e - 1);
     if (first_odd && e == f + 3) pair_odd(f);
     if (seam >= 0 && !seam_paired) {
-      if (e != seam) pair_even(seam);
+      if (e != seam) r.pair_even(seam);
       seam_paired = true;
     }
   }
@@ -132,27 +109,22 @@ void sweep_run(int nblocks, BlockRun run, SweepMarks& marks, long epoch, Drift&&
   // The run's last block, if odd, needs the next run's first (even) block paired.
   const int last = l - 1;
   if (last % 2 == 1) {
-    if (!mine(last - 1)) wait(marks.paired(last - 1));
-    if (last + 1 < nblocks) wait(marks.paired(last + 1));
-    pair_block(last);
+    if (!r.mine(last - 1)) r.wait(r.marks.paired(last - 1));
+    if (last + 1 < nblocks) r.wait(r.marks.paired(last + 1));
+    r.pair_block(last);
     finish(last, last + 1 < nblocks ? last + 2 : last + 1);
   }
 }
 
-/// sweep_run's step from the top of the run down, for the sweeps that alternate with upward
-/// ones, so that each thread starts on the blocks it touched last, still in its cache. The
-/// same dependencies, so the same bits: an odd block's pairs after both even neighbours',
-/// a block finished after both pair passes that write it. At the run's top the order is the
-/// run above's first blocks' order upwards, so neither waits long: an even first block above
-/// is paired by that run first thing (below), an odd one last. At the bottom, an even first
-/// block is paired first (the run below, sweeping down, pairs its odd last block early),
-/// an odd one last (after the run below's even last block, which it pairs first).
-template <class Drift, class Pairs, class Finish>
-void sweep_run_down(int nblocks, BlockRun run, SweepMarks& marks, long epoch, Drift&& drift,
-                    Pairs&& pairs, Finish&& finish) {
-  const int f = run.first, l = run.last;
-  if (f >= l) return;
-  detail::RunSteps<Drift, Pairs> r{nblocks, f, l, marks, epoch, drift, pairs};
+/// The downward sweep of run [r.f, r.l): from the top of the run down, with the same
+/// dependencies, so the same bits. At the run's top the order meets the run above's upward
+/// order of its first blocks: an even first block above is paired by that run first thing
+/// (below), an odd one last. At the bottom, an even first block is paired first (the run
+/// below, sweeping down, pairs its odd last block early), an odd one last (after the run
+/// below's even last block, which that run pairs first).
+template <class Steps, class Finish>
+void sweep_down(Steps& r, Finish& finish) {
+  const int f = r.f, l = r.l, nblocks = r.nblocks;
   const bool early_bottom = f % 2 == 0 && f > 0;
   if (f % 2 == 1) r.drift_blocks(f, f + 1);  // the run below's last (even) block reads it
   if (early_bottom) r.pair_even(f);
@@ -162,7 +134,7 @@ void sweep_run_down(int nblocks, BlockRun run, SweepMarks& marks, long epoch, Dr
     if (e != f || !early_bottom) r.pair_even(e);
     const int o = e + 1;
     if (o < l) {
-      if (o + 1 < nblocks && !r.mine(o + 1)) r.wait(marks.paired(o + 1));
+      if (o + 1 < nblocks && !r.mine(o + 1)) r.wait(r.marks.paired(o + 1));
       r.pair_block(o);
       finish(o, std::min(o + 2, nblocks));
     }
@@ -170,11 +142,43 @@ void sweep_run_down(int nblocks, BlockRun run, SweepMarks& marks, long epoch, Dr
   }
   // An odd first block: after the run below's even last block and its own even neighbour.
   if (f % 2 == 1) {
-    r.wait(marks.paired(f - 1));
-    if (f + 1 < nblocks && !r.mine(f + 1)) r.wait(marks.paired(f + 1));
+    r.wait(r.marks.paired(f - 1));
+    if (f + 1 < nblocks && !r.mine(f + 1)) r.wait(r.marks.paired(f + 1));
     r.pair_block(f);
     finish(f, std::min(f + 2, nblocks));
   }
+}
+
+}  // namespace detail
+
+/// Which way a run's sweep goes. The fused step alternates: each thread then starts on the
+/// blocks it touched last, still in its cache (the same bits either way).
+enum class SweepDirection { kUp, kDown };
+
+/// One thread's part of the fused step over its run of blocks [run.first, run.last):
+/// drift(b0, b1) kick-drifts the particles of blocks [b0, b1), pairs(b) adds block b's pair
+/// forces, finish(b0, b1) does what needs the forces of blocks [b0, b1) complete (walls, the
+/// next step's report). Neighbouring blocks are drifted and finished in one call: their
+/// particles are contiguous, and a longer range wastes less of the last SIMD vector.
+///
+/// The order is the colour order's dependency graph, not the colour order itself: a block
+/// writes its own and the next block column, so pairs(b) of an odd b runs after pairs(b - 1)
+/// and pairs(b + 1), as when the even colour runs first. Every particle's forces are then summed
+/// in the same order as colour by colour (the same bits), whatever the thread count, while
+/// each block's particles are drifted, paired and finished together: the sweep goes
+/// 0, 2, 1, 4, 3, ... Across the ends of a run it waits on the neighbouring runs' marks
+/// instead of a barrier per colour. The runs cover every block once; the caller waits for the
+/// whole team after the sweep. `direction` kDown sweeps the run from its top down with the
+/// same dependencies (detail::sweep_down).
+template <class Drift, class Pairs, class Finish>
+void sweep_run(int nblocks, BlockRun run, SweepMarks& marks, long epoch, Drift&& drift,
+               Pairs&& pairs, Finish&& finish, SweepDirection direction = SweepDirection::kUp) {
+  if (run.first >= run.last) return;
+  detail::RunSteps<Drift, Pairs> r{nblocks, run.first, run.last, marks, epoch, drift, pairs};
+  if (direction == SweepDirection::kDown)
+    detail::sweep_down(r, finish);
+  else
+    detail::sweep_up(r, finish);
 }
 
 }  // namespace silodem

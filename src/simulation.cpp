@@ -254,10 +254,8 @@ DriftReport Simulation::fused_sweep_team(bool pending, const WatchLines& lines,
   };
   // Each thread sweeps its run upwards and downwards in turn, starting where the sweep
   // before ended, on the blocks still in its cache (the same bits either way).
-  if (sweep_epoch_ % 2 == 1)
-    sweep_run_down(nblocks, run, marks_, sweep_epoch_, drift, pairs, finish);
-  else
-    sweep_run(nblocks, run, marks_, sweep_epoch_, drift, pairs, finish);
+  sweep_run(nblocks, run, marks_, sweep_epoch_, drift, pairs, finish,
+            sweep_epoch_ % 2 == 1 ? SweepDirection::kDown : SweepDirection::kUp);
   // The sweep's own time, before the closing wait: what this thread's share cost it.
   balance_.record(t, run_work(list_, run),
                   std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());

@@ -4,8 +4,7 @@
 // (even) neighbours', a block finished after both pair passes that write it. Many block
 // counts, team sizes (oversubscribed included) and splits into runs (even starts as the
 // step uses, odd starts and empty runs too), with uneven work per call to vary the timing;
-// upwards (sweep_run), downwards (sweep_run_down) and alternating, as the step does, on the
-// same marks.
+// upwards, downwards and alternating, as the step does, on the same marks.
 #include "block_sweep.hpp"
 
 #include <gtest/gtest.h>
@@ -79,10 +78,8 @@ void check_sweep(int nblocks, const std::vector<BlockRun>& runs, unsigned seed,
       const auto finish_call = [&](int b0, int b1) {
         for (int b = b0; b < b1; ++b) stamp(finish, b, [&] { busy(weight[b] / 2); });
       };
-      if (down)
-        sweep_run_down(nblocks, run, marks, epoch, drift_call, pairs_call, finish_call);
-      else
-        sweep_run(nblocks, run, marks, epoch, drift_call, pairs_call, finish_call);
+      sweep_run(nblocks, run, marks, epoch, drift_call, pairs_call, finish_call,
+                down ? SweepDirection::kDown : SweepDirection::kUp);
     }
     const std::string at = "nblocks " + std::to_string(nblocks) + " threads " + std::to_string(nt) +
                            " seed " + std::to_string(seed) + (down ? " down" : " up");
