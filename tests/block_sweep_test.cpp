@@ -2,9 +2,9 @@
 // drifted, paired and finished exactly once per sweep, and in an order that keeps the colour
 // order's sums: a block drifted before any pairs read it, an odd block's pairs after both
 // (even) neighbours', a block finished after both pair passes that write it. Many block
-// counts, team sizes (oversubscribed included) and splits into runs (even starts as the
-// step uses, odd starts and empty runs too), with uneven work per call to vary the timing;
-// upwards, downwards and alternating, as the step does, on the same marks.
+// counts, team sizes (oversubscribed included) and splits into runs (at even and odd
+// blocks, as the step makes them, and empty runs too), with uneven work per call to vary the
+// timing; upwards, downwards and alternating, as the step does, on the same marks.
 #include "block_sweep.hpp"
 
 #include <gtest/gtest.h>
