@@ -14,7 +14,7 @@ long block_work(const NeighborList& list, int b) {
 
 /// Each block goes to the thread whose share of the work holds the block's middle: owners
 /// never decrease, so each thread's blocks are contiguous. A run may start at an odd block
-/// (the fused sweep then pairs the run below's last, even block first: block_sweep.hpp), so
+/// (the run below then pairs its last, even block early in its sweep: block_sweep.hpp), so
 /// a run's work is within half a block of its share at each end.
 /// owner_of(2 x middle, 2 x total work) names the thread of a block.
 template <class Owner>
