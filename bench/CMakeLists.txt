@@ -21,3 +21,6 @@ target_link_libraries(silodem_cache_latency_bench PRIVATE benchmark::benchmark)
 find_package(Threads REQUIRED)
 add_executable(silodem_core_latency_bench core_latency_bench.cpp)
 target_link_libraries(silodem_core_latency_bench PRIVATE CLI11::CLI11 Threads::Threads)
+
+add_executable(silodem_divider_bench divider_bench.cpp)
+target_link_libraries(silodem_divider_bench PRIVATE benchmark::benchmark)

@@ -112,7 +112,7 @@ void sweep_up(Steps& r, Finish& finish) {
     if (!r.mine(last - 1)) r.wait(r.marks.paired(last - 1));
     if (last + 1 < nblocks) r.wait(r.marks.paired(last + 1));
     r.pair_block(last);
-    finish(last, last + 1 < nblocks ? last + 2 : last + 1);
+    finish(last, std::min(last + 2, nblocks));
   }
 }
 
