@@ -1,7 +1,7 @@
 // End-to-end benchmark on the shared LAMMPS reference scene: reads the LAMMPS data file (or
 // tiles `--copies` of it side by side), runs N steps at dt 2.5e-5 and prints ns per
 // particle-step (particles = grains + frozen floor, as LAMMPS counts them), memory per
-// particle and the final state hash.
+// particle and the final state hash; --sweep-log writes the multi-thread sweeps step by step.
 #include <omp.h>
 #include <sys/resource.h>
 
@@ -82,6 +82,24 @@ class TouchChurn {
   long steps_ = 0, flips_ = 0, units_[2] = {0, 0}, changed_[2] = {0, 0};
 };
 
+/// One row of the sweep log (--sweep-log): the step, the sweep's direction, then each
+/// thread's share of the work and sweep time in us; the header first.
+void log_sweep(std::FILE* f, const silodem::Simulation& sim, bool header) {
+  const auto& shares = sim.thread_balance().last_shares();
+  const auto& seconds = sim.thread_balance().last_seconds();
+  if (header) {
+    std::fprintf(f, "step,direction");
+    for (std::size_t t = 0; t < shares.size(); ++t) std::fprintf(f, ",share_%zu", t);
+    for (std::size_t t = 0; t < seconds.size(); ++t) std::fprintf(f, ",sweep_us_%zu", t);
+    std::fprintf(f, "\n");
+  }
+  std::fprintf(f, "%lld,%s", static_cast<long long>(sim.step_count()),
+               sim.last_sweep_down() ? "down" : "up");
+  for (double v : shares) std::fprintf(f, ",%.6f", v);
+  for (double v : seconds) std::fprintf(f, ",%.3f", v * 1e6);
+  std::fprintf(f, "\n");
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -119,7 +137,16 @@ int main(int argc, char** argv) {
   bool churn = false;
   app.add_flag("--touch-churn", churn,
                "also count how the touching list entries change from step to step (slower)");
+  std::string sweep_log;
+  app.add_option("--sweep-log", sweep_log,
+                 "CSV file for every multi-thread fused step: its direction and each thread's "
+                 "share of the work and sweep time (us); empty on one thread");
   CLI11_PARSE(app, argc, argv);
+  std::FILE* sweeps = nullptr;
+  if (!sweep_log.empty() && !(sweeps = std::fopen(sweep_log.c_str(), "w"))) {
+    std::fprintf(stderr, "--sweep-log: cannot write '%s'\n", sweep_log.c_str());
+    return 2;
+  }
 
   Simulation sim =
       bench::tiled_reference(copies, block_w, block_h, skin, floor == "analytic", mu, data, 0.0,
@@ -134,8 +161,10 @@ int main(int argc, char** argv) {
   long in_chunk = 0;
   auto chunk_start = std::chrono::steady_clock::now();
   // As a run does (RunDriver): fused steps in one parallel region, the others one by one.
+  long logged = 0;
   const auto between = [&] {
     if (churn) touch_churn.observe(sim);
+    if (sweeps && sim.sweep_timing().steps() > logged) log_sweep(sweeps, sim, logged++ == 0);
     if (++in_chunk == chunk) {
       const auto now = std::chrono::steady_clock::now();
       best_chunk = std::min(best_chunk, std::chrono::duration<double>(now - chunk_start).count());
@@ -180,5 +209,9 @@ int main(int argc, char** argv) {
                 st.mean_longest() > 0.0 ? st.mean_spread() / st.mean_longest() : 0.0);
   }
   if (churn) touch_churn.print();
+  if (sweeps && std::fclose(sweeps) != 0) {
+    std::fprintf(stderr, "--sweep-log: writing '%s' failed\n", sweep_log.c_str());
+    return 1;
+  }
   return 0;
 }

@@ -121,6 +121,10 @@ class Simulation {
   const std::vector<double>& thread_shares() const { return balance_.current(); }
   /// The fused sweeps' per-thread times (empty on one thread).
   const SweepTiming& sweep_timing() const { return balance_.timing(); }
+  /// The last fused sweep's shares and per-thread seconds (ThreadBalance::last_seconds).
+  const ThreadBalance& thread_balance() const { return balance_; }
+  /// Whether the last fused sweep ran downwards (they alternate; block_sweep.hpp).
+  bool last_sweep_down() const { return sweep_epoch_ % 2 == 1; }
   /// Ids of grains taken out because they fell out of the grid (recirculation off only).
   const std::vector<ParticleId>& lost() const { return lost_; }
   const std::vector<Index>& wall_candidates() const { return wall_candidates_; }

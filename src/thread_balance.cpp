@@ -36,8 +36,11 @@ void ThreadBalance::update() {
   const int nt = static_cast<int>(shares_.size());
   if (nt <= 1) return;
   // Only the steps in which every thread swept (a fused step's sweep, not a refilter's).
-  if (std::all_of(work_.begin(), work_.end(), [](long w) { return w > 0; }))
+  if (std::all_of(work_.begin(), work_.end(), [](long w) { return w > 0; })) {
     timing_.add_step(seconds_);
+    last_shares_ = shares_;
+    last_seconds_ = seconds_;
+  }
   for (int t = 0; t < nt; ++t) {
     // A thread with no work or no measured time says nothing about its speed.
     if (work_[t] <= 0 || !(seconds_[t] > 0.0)) continue;

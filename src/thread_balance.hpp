@@ -23,9 +23,14 @@ class ThreadBalance {
   void update();
   /// The recorded sweeps' statistics since the team last changed size.
   const SweepTiming& timing() const { return timing_; }
+  /// The last step that timing() counted: each thread's share of the work in it and its
+  /// sweep's seconds (empty before the first).
+  const std::vector<double>& last_shares() const { return last_shares_; }
+  const std::vector<double>& last_seconds() const { return last_seconds_; }
 
  private:
   std::vector<double> speed_, shares_, seconds_;
+  std::vector<double> last_shares_, last_seconds_;
   SweepTiming timing_;
   std::vector<long> work_;
 };

@@ -60,6 +60,9 @@ TEST(ThreadBalance, TimesOnlyStepsInWhichEveryThreadSwept) {
   balance.update();
   EXPECT_EQ(balance.timing().steps(), 1);
   EXPECT_EQ(balance.timing().mean_spread(), 1.0);
+  // The last counted step is the first one, with the even shares it ran on.
+  EXPECT_EQ(balance.last_seconds(), (std::vector<double>{1.0, 2.0}));
+  EXPECT_EQ(balance.last_shares(), (std::vector<double>{0.5, 0.5}));
 }
 
 }  // namespace
