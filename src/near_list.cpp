@@ -141,12 +141,12 @@ inline void store_marks16(const FilterStreams& f, Index k, __mmask16 keep) {
 /// Which of the 4 candidates from k are kept (as keep16, with scalar loads for the gathers).
 inline unsigned keep4(const FilterStreams& f, Index k, double reach) {
   using avx2::load4;
-  const __m128i vi = _mm_loadu_si128(reinterpret_cast<const __m128i*>(f.ci + k));
-  const __m128i vj = _mm_loadu_si128(reinterpret_cast<const __m128i*>(f.cj + k));
   const __m256d zero = _mm256_setzero_pd();
-  const __m256d dx = _mm256_sub_pd(load4(f.x, vi), load4(f.x, vj));
-  const __m256d dy = _mm256_sub_pd(load4(f.y, vi), load4(f.y, vj));
-  const __m256d cut = _mm256_add_pd(_mm256_add_pd(load4(f.rad, vi), _mm256_loadu_pd(f.crj + k)),
+  const Index* ci = f.ci + k;
+  const Index* cj = f.cj + k;
+  const __m256d dx = _mm256_sub_pd(load4(f.x, ci), load4(f.x, cj));
+  const __m256d dy = _mm256_sub_pd(load4(f.y, ci), load4(f.y, cj));
+  const __m256d cut = _mm256_add_pd(_mm256_add_pd(load4(f.rad, ci), _mm256_loadu_pd(f.crj + k)),
                                     _mm256_set1_pd(reach));
   const __m256d rsq = _mm256_add_pd(_mm256_mul_pd(dx, dx), _mm256_mul_pd(dy, dy));
   const __m256d keep =

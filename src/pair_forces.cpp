@@ -183,12 +183,9 @@ int select_contacts(const ParticleStore& s, NeighborList& list, Index k0, Index 
 #elif SILODEM_AVX2
   using avx2::compress4, avx2::load4;
   const __m256d zero = _mm256_setzero_pd();
-  const auto n_store = static_cast<Index>(s.size());
-  // Four entries at a time. The partners by scalar loads: with the owners' window they beat
-  // gathers of all five fields on Zen 3 (bench/RESULTS.md), and AVX2 has no two-source
-  // permute of doubles to pick the partners from their windows. Whole groups
-  // load plainly; the last, partial one by masked loads (its dead lanes read nothing and
-  // index particle 0).
+  // Four entries at a time, the owners' and the partners' positions by scalar loads
+  // (avx2::load4). Whole groups load plainly; the last, partial one by masked loads (its
+  // dead lanes read nothing and index particle 0).
   const auto group = [&]<bool Whole>(Index k, int left) {
     const __m128i live = Whole ? _mm_set1_epi32(-1) : avx2::first_lanes(left);
     const __m256i live_d = avx2::widen(live);
@@ -200,23 +197,13 @@ int select_contacts(const ParticleStore& s, NeighborList& list, Index k0, Index 
     };
     const __m128i vi = ints(owner + k);
     const __m128i vj = ints(partner + k);
-    // The owners from a window of 8 particles from the first (lane 0 is always live) where
-    // they fit, else like the partners.
-    const Index base = std::min(_mm_cvtsi128_si32(vi), n_store - 8);
-    const __m128i rel = _mm_sub_epi32(vi, _mm_set1_epi32(base));
-    __m256d xi, yi, ri;
-    if (n_store >= 8 && avx2::inside8(rel, live)) {
-      const avx2::Window8 win(rel);
-      xi = win.pick(x + base);
-      yi = win.pick(y + base);
-      ri = win.pick(rad + base);
-    } else {
-      xi = load4(x, vi);
-      yi = load4(y, vi);
-      ri = load4(rad, vi);
-    }
-    const __m256d dx = _mm256_sub_pd(xi, load4(x, vj));
-    const __m256d dy = _mm256_sub_pd(yi, load4(y, vj));
+    // A whole group's indices from memory, a partial one's from the masked vectors.
+    const auto ld = [&](const double* base, const Index* idx, __m128i v) {
+      return Whole ? load4(base, idx) : load4(base, v);
+    };
+    const __m256d ri = ld(rad, owner + k, vi);
+    const __m256d dx = _mm256_sub_pd(ld(x, owner + k, vi), ld(x, partner + k, vj));
+    const __m256d dy = _mm256_sub_pd(ld(y, owner + k, vi), ld(y, partner + k, vj));
     const __m256d rj = doubles(rad_j + k);
     const __m256d radsum = _mm256_add_pd(ri, rj);
     const __m256d rsq = _mm256_add_pd(_mm256_mul_pd(dx, dx), _mm256_mul_pd(dy, dy));

@@ -1,6 +1,6 @@
 // The AVX2 helpers of the pair pass, against scalar references: every compaction mask, and
-// the window pick at every in-window offset. Bit equality (the pair pass's contract), so NaNs
-// and signed zeros are among the values.
+// the indexed loads at every index. Bit equality (the pair pass's contract), so NaNs and
+// signed zeros are among the values.
 #include <gtest/gtest.h>
 
 #include <bit>
@@ -37,35 +37,25 @@ TEST(Avx2Lanes, CompressMovesTheSetLanesToTheFrontInOrder) {
   }
 }
 
-TEST(Avx2Lanes, WindowPicksEachOffsetAndLoadsMatchScalarLoads) {
+TEST(Avx2Lanes, LoadsFromIndicesInMemoryOrInAVectorMatchScalarLoads) {
   std::vector<double> a(16);
   for (int q = 0; q < 16; ++q) a[q] = q % 5 == 0 ? -0.0 : std::ldexp(1.0 + q, -q);
-  // Offsets of four lanes, every value 0 to 7 in every lane across the cases (including
-  // repeats, as owners of one row repeat).
+  a[3] = std::numeric_limits<double>::quiet_NaN();
+  // Every index 0 to 15 in every lane across the cases, repeats included (the owners of one
+  // row repeat).
   for (int c = 0; c < 64; ++c) {
-    const std::int32_t rel[4] = {c % 8, (c / 8) % 8, (c * 3) % 8, (c * 5 + 1) % 8};
-    const __m128i vrel = _mm_loadu_si128(reinterpret_cast<const __m128i*>(rel));
-    alignas(32) double out[4], loads[4];
-    _mm256_store_pd(out, avx2::Window8(vrel).pick(a.data() + 4));
-    const std::int32_t idx[4] = {rel[0] + 4, rel[1] + 4, rel[2] + 4, rel[3] + 4};
-    _mm256_store_pd(loads,
+    const std::int32_t idx[4] = {c % 16, (c / 4) % 16, (c * 3) % 16, (c * 5 + 1) % 16};
+    alignas(32) double from_memory[4], from_vector[4];
+    _mm256_store_pd(from_memory, avx2::load4(a.data(), idx));
+    _mm256_store_pd(from_vector,
                     avx2::load4(a.data(), _mm_loadu_si128(reinterpret_cast<const __m128i*>(idx))));
     for (int l = 0; l < 4; ++l) {
-      EXPECT_EQ(bits(out[l]), bits(a[4 + rel[l]])) << "case " << c << " lane " << l;
-      EXPECT_EQ(bits(loads[l]), bits(a[4 + rel[l]])) << "case " << c << " lane " << l;
+      EXPECT_EQ(bits(from_memory[l]), bits(a[idx[l]])) << "case " << c << " lane " << l;
+      EXPECT_EQ(bits(from_vector[l]), bits(a[idx[l]])) << "case " << c << " lane " << l;
     }
   }
 }
 
-TEST(Avx2Lanes, Inside8AsksOnlyTheLiveLanes) {
-  const auto v = [](int a, int b, int c, int d) { return _mm_setr_epi32(a, b, c, d); };
-  EXPECT_TRUE(avx2::inside8(v(0, 3, 7, 7), avx2::first_lanes(4)));
-  EXPECT_FALSE(avx2::inside8(v(0, 3, 8, 7), avx2::first_lanes(4)));
-  EXPECT_FALSE(avx2::inside8(v(-1, 3, 1, 7), avx2::first_lanes(4)));
-  // A dead lane's offset does not count.
-  EXPECT_TRUE(avx2::inside8(v(0, 3, 1, -9), avx2::first_lanes(3)));
-  EXPECT_FALSE(avx2::inside8(v(0, 30, 1, -9), avx2::first_lanes(3)));
-}
 #else
 TEST(Avx2Lanes, NotInThisBuild) {
   GTEST_SKIP() << "this build has no AVX2 path (AVX-512 or no AVX2)";
