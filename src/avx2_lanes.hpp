@@ -36,7 +36,21 @@ constexpr std::array<std::array<std::int32_t, 8>, 16> compress_table(bool pairs)
 }
 
 alignas(32) inline constexpr auto kCompressDoubles = compress_table(true);
-alignas(32) inline constexpr auto kCompressInts = compress_table(false);
+
+/// For each 4-bit mask, the bytes that move the set 32-bit values to the front, in order.
+constexpr std::array<std::array<std::int8_t, 16>, 16> compress_bytes() {
+  std::array<std::array<std::int8_t, 16>, 16> t{};
+  for (unsigned m = 0; m < 16; ++m) {
+    int o = 0;
+    for (int p = 0; p < 4; ++p) {
+      if (!(m & (1u << p))) continue;
+      for (int b = 0; b < 4; ++b) t[m][4 * o + b] = static_cast<std::int8_t>(4 * p + b);
+      ++o;
+    }
+  }
+  return t;
+}
+alignas(16) inline constexpr auto kCompressInts = compress_bytes();
 
 }  // namespace detail
 
@@ -50,9 +64,8 @@ inline __m256d compress4(__m256d v, unsigned m) {
 
 /// The same for 4 32-bit values.
 inline __m128i compress4(__m128i v, unsigned m) {
-  const __m256i perm =
-      _mm256_load_si256(reinterpret_cast<const __m256i*>(detail::kCompressInts[m].data()));
-  return _mm256_castsi256_si128(_mm256_permutevar8x32_epi32(_mm256_castsi128_si256(v), perm));
+  return _mm_shuffle_epi8(
+      v, _mm_load_si128(reinterpret_cast<const __m128i*>(detail::kCompressInts[m].data())));
 }
 
 /// All 32-bit lanes below `left` set (a mask for the first `left` of 4 entries).
