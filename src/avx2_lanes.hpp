@@ -1,8 +1,8 @@
 #pragma once
 // AVX2 helpers shared by the pair pass and the near-list filter, for builds with AVX2 but not
 // AVX-512 (Zen 3 and older, many Intel cores): 4 doubles a vector, indexed loads by scalar
-// loads, and compaction by a permutation table where AVX-512 has a compress instruction. SILODEM_AVX2 says whether they
-// exist.
+// loads, and compaction by permutation tables where AVX-512 has a compress instruction.
+// SILODEM_AVX2 says whether they exist.
 #include "avx512_lanes.hpp"
 #if !SILODEM_AVX512 && defined(__AVX2__)
 #define SILODEM_AVX2 1
@@ -15,42 +15,26 @@ namespace silodem::avx2 {
 
 namespace detail {
 
-/// For each 4-bit mask, the 32-bit lanes that move the set doubles (two lanes each, when
-/// `pairs`) or 32-bit values to the front, in order; the rest repeat lane 0 (never kept).
-constexpr std::array<std::array<std::int32_t, 8>, 16> compress_table(bool pairs) {
-  std::array<std::array<std::int32_t, 8>, 16> t{};
+/// For each 4-bit mask, the units (each lane is kUnits of them) that move the set lanes to the
+/// front, in order; the rest repeat unit 0 (never kept).
+template <class T, int kUnits>
+constexpr std::array<std::array<T, 4 * kUnits>, 16> compress_units() {
+  std::array<std::array<T, 4 * kUnits>, 16> t{};
   for (unsigned m = 0; m < 16; ++m) {
     int o = 0;
     for (int p = 0; p < 4; ++p) {
       if (!(m & (1u << p))) continue;
-      if (pairs) {
-        t[m][2 * o] = 2 * p;
-        t[m][2 * o + 1] = 2 * p + 1;
-      } else {
-        t[m][o] = p;
-      }
+      for (int u = 0; u < kUnits; ++u) t[m][kUnits * o + u] = static_cast<T>(kUnits * p + u);
       ++o;
     }
   }
   return t;
 }
 
-alignas(32) inline constexpr auto kCompressDoubles = compress_table(true);
-
-/// For each 4-bit mask, the bytes that move the set 32-bit values to the front, in order.
-constexpr std::array<std::array<std::int8_t, 16>, 16> compress_bytes() {
-  std::array<std::array<std::int8_t, 16>, 16> t{};
-  for (unsigned m = 0; m < 16; ++m) {
-    int o = 0;
-    for (int p = 0; p < 4; ++p) {
-      if (!(m & (1u << p))) continue;
-      for (int b = 0; b < 4; ++b) t[m][4 * o + b] = static_cast<std::int8_t>(4 * p + b);
-      ++o;
-    }
-  }
-  return t;
-}
-alignas(16) inline constexpr auto kCompressInts = compress_bytes();
+// Doubles move as two 32-bit halves (vpermps); 32-bit values as four bytes (a byte shuffle
+// within 128 bits, cheaper on Zen 3 than a 256-bit permute).
+alignas(32) inline constexpr auto kCompressDoubles = compress_units<std::int32_t, 2>();
+alignas(16) inline constexpr auto kCompressInts = compress_units<std::int8_t, 4>();
 
 }  // namespace detail
 
