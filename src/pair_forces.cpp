@@ -367,12 +367,13 @@ void scatter_contacts(ParticleStore& s, NeighborList& list, int nc, const Contac
   // The row owner's sums in registers along its run of contacts (a row's partners are
   // other particles, so no other write to it comes between): the same additions in the
   // same order, without a store and reload per contact.
-  Index cur = b.i[0];
+  // 64-bit indices: each is sign-extended once, as it is loaded.
+  std::ptrdiff_t cur = b.i[0];
   double ax = fx[cur], ay = fy[cur], at = Friction ? tq[cur] : 0.0;
   // The owner's radius, once per run (the product R * tor as the evaluation would form it).
   double ri = b.ri[0];
   for (int c = 0; c < nc; ++c) {
-    const Index k = b.k[c], i = b.i[c], j = b.j[c];
+    const std::ptrdiff_t k = b.k[c], i = b.i[c], j = b.j[c];
     if (i != cur) {
       fx[cur] = ax;
       fy[cur] = ay;
