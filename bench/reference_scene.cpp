@@ -161,10 +161,16 @@ int main(int argc, char** argv) {
   long in_chunk = 0;
   auto chunk_start = std::chrono::steady_clock::now();
   // As a run does (RunDriver): fused steps in one parallel region, the others one by one.
-  long logged = 0;
+  // A row whenever the balance has counted another sweep (once per multi-thread fused step).
+  long counted = 0;
+  bool header = true;
   const auto between = [&] {
     if (churn) touch_churn.observe(sim);
-    if (sweeps && sim.sweep_timing().steps() > logged) log_sweep(sweeps, sim, logged++ == 0);
+    if (sweeps && sim.thread_balance().timing().steps() != counted) {
+      counted = sim.thread_balance().timing().steps();
+      log_sweep(sweeps, sim, header);
+      header = false;
+    }
     if (++in_chunk == chunk) {
       const auto now = std::chrono::steady_clock::now();
       best_chunk = std::min(best_chunk, std::chrono::duration<double>(now - chunk_start).count());
@@ -199,7 +205,7 @@ int main(int argc, char** argv) {
     std::printf("%s%.3f", t ? "," : "", sim.thread_shares()[t]);
   std::printf("\n");
   // The sweeps' times per thread and their mean spread per step, the faster threads' wait.
-  const SweepTiming& st = sim.sweep_timing();
+  const SweepTiming& st = sim.thread_balance().timing();
   if (st.threads() > 1) {
     std::printf("sweep_steps=%ld sweep_us=", st.steps());
     for (int t = 0; t < st.threads(); ++t) std::printf("%s%.2f", t ? "," : "", st.mean(t) * 1e6);

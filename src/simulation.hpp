@@ -119,9 +119,8 @@ class Simulation {
   std::int64_t fused_steps() const { return fused_steps_; }
   /// The fused sweep's current shares of the work per thread (ThreadBalance).
   const std::vector<double>& thread_shares() const { return balance_.current(); }
-  /// The fused sweeps' per-thread times (empty on one thread).
-  const SweepTiming& sweep_timing() const { return balance_.timing(); }
-  /// The last fused sweep's shares and per-thread seconds (ThreadBalance::last_seconds).
+  /// The fused sweeps' balance: their per-thread times (timing(), empty on one thread) and
+  /// the last one's shares and seconds (last_shares(), last_seconds()).
   const ThreadBalance& thread_balance() const { return balance_; }
   /// Whether the last fused sweep ran downwards (they alternate; block_sweep.hpp).
   bool last_sweep_down() const { return sweep_epoch_ % 2 == 1; }

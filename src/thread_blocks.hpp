@@ -9,9 +9,10 @@ namespace silodem {
 
 /// The blocks [first, last) thread t of nt works on in every colour: one contiguous run with
 /// about 1/nt of the list's estimated work (NeighborList::block_work), within half a block at
-/// each end (a run may start at an odd block: block_sweep.hpp). Runs far apart keep threads off each other's cache
-/// lines, and the same run in the integrator keeps a thread on the particles it wrote. Which
-/// thread takes a block never changes a result (blocks of one colour are independent).
+/// each end (a run may start at an odd block: block_sweep.hpp). Runs far apart keep threads
+/// off each other's cache lines, and the same run in the integrator keeps a thread on the
+/// particles it wrote. Which thread takes a block never changes a result (blocks of one
+/// colour are independent).
 struct BlockRun {
   int first = 0, last = 0;
 };

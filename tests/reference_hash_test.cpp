@@ -1,7 +1,7 @@
 // The reference scene's state hash after 3000 steps, pinned. The pair pass has three paths
 // chosen at build time (AVX-512, AVX2, scalar loops), written to give the same bits; each
-// path, g++ 12 and clang 14 gave these hashes (bench/RESULTS.md), so a change to any path's
-// arithmetic or order shows here on whichever machine runs the tests. A change meant to alter
+// path built by g++ 12 gave these hashes, and clang 14 the frictional one (bench/RESULTS.md),
+// so a change to any path's arithmetic or order shows here on whichever machine runs the tests. A change meant to alter
 // the bits updates the two constants, and says so in CHANGELOG.md.
 #include <gtest/gtest.h>
 
