@@ -179,7 +179,9 @@ int main(int argc, char** argv) {
     }
     return true;
   };
-  sim.advance(steps, between);
+  // Nothing reads the state between steps (the churn counter does): each step's finish
+  // applies the next one's kick-drift ahead, as in a run with no observer due.
+  sim.advance(steps, between, [&](Step) { return churn; });
   const auto t1 = std::chrono::steady_clock::now();
   const double sec = std::chrono::duration<double>(t1 - t0).count();
   const double cpu = cpu_seconds() - c0;
@@ -190,13 +192,14 @@ int main(int argc, char** argv) {
       "ns_per_particle_step=%.3f best_chunk_ns_per_particle_step=%.3f "
       "steps_per_s=%.1f cpu_ns_per_particle_step=%.3f bytes_per_particle=%.1f "
       "max_rss_bytes_per_particle=%.1f rebuilds=%lld refilters=%lld fused_steps=%lld "
-      "pairs=%zu near_pairs=%zu hash=%s\n",
+      "drifts_ahead=%lld pairs=%zu near_pairs=%zu hash=%s\n",
       floor.c_str(), mu, omp_get_max_threads(), n, steps, sec,
       sec * 1e9 / (n * static_cast<double>(steps)),
       best_chunk * 1e9 / (n * static_cast<double>(chunk)), static_cast<double>(steps) / sec,
       cpu * 1e9 / (n * static_cast<double>(steps)), bytes_per_particle(sim),
       static_cast<double>(u.ru_maxrss) * 1024.0 / n, static_cast<long long>(sim.rebuilds()),
       static_cast<long long>(sim.refilters()), static_cast<long long>(sim.fused_steps()),
+      static_cast<long long>(sim.drifts_ahead()),
       sim.candidates().num_pairs(), sim.list().num_pairs(),
       hash_hex(state_hash(sim.store(), sim.list(), sim.step_count())).c_str());
   // How the fused sweep split the work between the threads at the end (thread_balance.hpp).

@@ -66,7 +66,7 @@ void Checkpointer::on_start(const Simulation& sim) {
 }
 
 void Checkpointer::on_step(const Simulation& sim) {
-  if (every_ > 0 && sim.step_count() % every_ == 0) write(sim);
+  if (due(sim.step_count())) write(sim);
 }
 
 void Checkpointer::on_end(const Simulation& sim) {

@@ -35,6 +35,7 @@ class Checkpointer : public StepObserver {
 
   void on_start(const Simulation& sim) override;
   void on_step(const Simulation& sim) override;
+  bool reads_state_after(const Simulation&, Step s) const override { return due(s); }
   void on_end(const Simulation& sim) override;
 
   /// File name (in dir) of the newest checkpoint at or before step, kept forever.
@@ -42,6 +43,7 @@ class Checkpointer : public StepObserver {
   const std::string& dir() const { return dir_; }
 
  private:
+  bool due(Step s) const { return every_ > 0 && s % every_ == 0; }
   void write(const Simulation& sim);
   void prune(Step now);
 

@@ -19,7 +19,7 @@ DumpWriter::DumpWriter(const std::string& path, Step every, const std::vector<St
 
 void DumpWriter::maybe_write(const Simulation& sim) {
   const Step n = sim.step_count();
-  if (!((every_ > 0 && n % every_ == 0) || steps_.count(n))) return;
+  if (!due(n)) return;
   if (!out_.is_open()) {
     out_.open(path_, std::ios::out | std::ios::app);
     if (!out_) throw std::runtime_error(fmt::format("cannot write the dump file {}", path_));

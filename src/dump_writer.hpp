@@ -15,9 +15,11 @@ class DumpWriter : public StepObserver {
              bool include_frozen, const Domain& box);
   void on_start(const Simulation& sim) override { maybe_write(sim); }
   void on_step(const Simulation& sim) override { maybe_write(sim); }
+  bool reads_state_after(const Simulation&, Step s) const override { return due(s); }
   std::size_t frames() const { return frames_; }
 
  private:
+  bool due(Step n) const { return (every_ > 0 && n % every_ == 0) || steps_.count(n); }
   void maybe_write(const Simulation& sim);
 
   std::ofstream out_;

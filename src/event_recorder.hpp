@@ -29,6 +29,10 @@ class EventRecorder : public StepObserver, public Stateful {
   void on_step(const Simulation& sim) override;
   /// A jam before any exit is backdated to the run's start: remember that state's hash.
   void on_start(const Simulation& sim) override;
+  /// The state is read on exits (its hash) and when a jam is declared (the arch).
+  bool reads_state_after(const Simulation& sim, Step s) const override {
+    return detector_.jam_due(sim.time_at(s));
+  }
 
   const JamDetector& detector() const { return detector_; }
   /// Exits of every scene orifice since the run started.

@@ -12,7 +12,7 @@ std::string HashLogger::line(const Simulation& sim) {
 }
 
 void HashLogger::maybe_log(const Simulation& sim) {
-  if (every_ > 0 && sim.step_count() % every_ == 0) log_.file_only(line(sim));
+  if (due(sim.step_count())) log_.file_only(line(sim));
 }
 
 }  // namespace silodem

@@ -10,11 +10,13 @@ class HashLogger : public StepObserver {
   HashLogger(RunLog& log, Step every) : log_(log), every_(every) {}
   void on_start(const Simulation& sim) override { maybe_log(sim); }
   void on_step(const Simulation& sim) override { maybe_log(sim); }
+  bool reads_state_after(const Simulation&, Step s) const override { return due(s); }
 
   /// The line for the current state.
   static std::string line(const Simulation& sim);
 
  private:
+  bool due(Step s) const { return every_ > 0 && s % every_ == 0; }
   void maybe_log(const Simulation& sim);
 
   RunLog& log_;

@@ -123,6 +123,19 @@ DriftReport predict_kick_drift(const ParticleStore& s, double dt, double g, cons
   return r;
 }
 
+DriftReport kick_drift_ahead(ParticleStore& s, double dt, double g, const WatchLines& lines,
+                             long lo, long hi) {
+  DriftReport r = kick_drift_range<true, true, Watch::kPositions>(s, dt, g, lines, lo, hi);
+  // As predict_kick_drift: the exit marks are read only where a grain is below the line.
+  if (r.new_exits > 0) {
+    long n = 0;
+    for (long i = lo; i < hi; ++i)
+      n += s.inv_mass[i] != 0.0 && s.exited[i] == 0 && s.y[i] < lines.exit_y ? 1 : 0;
+    r.new_exits = n;
+  }
+  return r;
+}
+
 DriftReport merge_reports(const DriftReport& a, const DriftReport& b) {
   return {std::max(a.max_disp_sq, b.max_disp_sq), a.new_exits + b.new_exits,
           a.below_removal + b.below_removal, a.nonfinite + b.nonfinite,

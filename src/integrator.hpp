@@ -50,6 +50,13 @@ void kick_drift_particles(ParticleStore& s, double dt, double g, const WatchLine
 DriftReport predict_kick_drift(const ParticleStore& s, double dt, double g, const WatchLines& lines,
                                long lo, long hi);
 
+/// The next step's kick_drift of the particles [lo, hi), applied now from the complete
+/// forces together with the pending second half-kick, and its report: the same bits as
+/// predict_kick_drift followed, in the next step, by kick_drift_particles with the pending
+/// kick. Used when nothing reads the state between the two steps.
+DriftReport kick_drift_ahead(ParticleStore& s, double dt, double g, const WatchLines& lines,
+                             long lo, long hi);
+
 /// Both ranges' report (max and integer sums: order-independent).
 DriftReport merge_reports(const DriftReport& a, const DriftReport& b);
 

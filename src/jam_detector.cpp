@@ -1,5 +1,6 @@
 #include "jam_detector.hpp"
 
+#include <algorithm>
 #include <stdexcept>
 
 namespace silodem {
@@ -11,6 +12,20 @@ JamDetector::JamDetector(double t_quiet, int orifices, Step start_step, double s
     s.last_exit = start_time;
     s.last_exit_step = start_step;
   }
+}
+
+namespace {
+
+/// The flow of an orifice that has seen no exit for t_quiet has jammed.
+bool quiet_for(const JamDetector::OrificeStats& s, double time, double t_quiet) {
+  return !s.jammed && !(time - s.last_exit < t_quiet);
+}
+
+}  // namespace
+
+bool JamDetector::jam_due(double time) const {
+  return std::any_of(stats_.begin(), stats_.end(),
+                     [&](const OrificeStats& s) { return quiet_for(s, time, t_quiet_); });
 }
 
 std::vector<JamEvent> JamDetector::update(Step step, double time,
@@ -33,7 +48,7 @@ std::vector<JamEvent> JamDetector::update(Step step, double time,
   }
   for (int k = 0; k < static_cast<int>(stats_.size()); ++k) {
     OrificeStats& s = stats_[k];
-    if (s.jammed || time - s.last_exit < t_quiet_) continue;
+    if (!quiet_for(s, time, t_quiet_)) continue;
     // Jam, backdated to the last exit: the flow ended there.
     const double d = s.last_exit - s.state_start;
     s.flow_durations.push_back(d);

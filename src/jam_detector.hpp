@@ -36,6 +36,8 @@ class JamDetector {
   /// Feeds the exits of one step and the clock; returns the events that happened.
   std::vector<JamEvent> update(Step step, double time, const std::vector<ExitEvent>& exits);
 
+  /// Whether update at this time, without exits, declares a jam.
+  bool jam_due(double time) const;
   double t_quiet() const { return t_quiet_; }
   const std::vector<OrificeStats>& stats() const { return stats_; }
 

@@ -14,6 +14,9 @@ class ProbeRecorder : public StepObserver, public Stateful {
   ProbeRecorder(const std::string& csv, double cx, double cy, double box, double interval);
   void on_step(const Simulation& sim) override;
   void on_start(const Simulation& sim) override { on_step(sim); }
+  bool reads_state_after(const Simulation& sim, Step s) const override {
+    return probe_.due(sim.time_at(s));
+  }
 
   std::string state_name() const override { return "probe"; }
   void save_state(std::vector<double>& f64, std::vector<std::int64_t>& i64) const override {

@@ -20,6 +20,8 @@ class ProgressReporter : public StepObserver {
                    double every_seconds);
   void on_start(const Simulation& sim) override;
   void on_step(const Simulation& sim) override;
+  // The step, the time and the exit counts only.
+  bool reads_state_after(const Simulation&, Step) const override { return false; }
   void on_end(const Simulation& sim) override;
 
  private:

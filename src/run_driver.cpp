@@ -1,5 +1,6 @@
 #include "run_driver.hpp"
 
+#include <algorithm>
 #include <chrono>
 
 namespace silodem {
@@ -19,6 +20,13 @@ RunSummary RunDriver::run(Step end_step, const std::atomic<bool>* stop) {
     }
     return !halt && !stopping();
   };
+  // A step after which no observer reads the state applies the next one's kick-drift ahead;
+  // once a stop is asked for, every step ends whole.
+  const auto reads = [&](Step s) {
+    return stopping() || std::any_of(observers_.begin(), observers_.end(), [&](const auto& o) {
+             return o->reads_state_after(sim_, s);
+           });
+  };
   while (sim_.step_count() < end_step) {
     if (stopping()) {
       r.stopped_early = true;
@@ -26,7 +34,7 @@ RunSummary RunDriver::run(Step end_step, const std::atomic<bool>* stop) {
       break;
     }
     // Steps that fuse run in one parallel region, the observers between them on one thread.
-    sim_.advance(end_step - sim_.step_count(), after_step);
+    sim_.advance(end_step - sim_.step_count(), after_step, reads);
     if (halt) {
       r.stopped_early = true;
       r.stop_reason = "stopped by an observer";

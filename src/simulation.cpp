@@ -137,6 +137,10 @@ void Simulation::evaluate_forces(bool update_history) {
 }
 
 void Simulation::finish_kick() const {
+  if (drifted_ahead_)
+    throw std::logic_error(
+        "the state was read between two steps after the first had applied the second's "
+        "kick-drift ahead (Simulation::run_fused: the StateReads said nobody would read it)");
   if (!kick_pending_) return;
   run_team(parallel_step(), [&] { second_kick(store_, params_.contact.dt); });
   kick_pending_ = false;
@@ -221,8 +225,8 @@ void Simulation::predict_next_drift_team(const WatchLines& lines) {
   if (t == 0) next_drift_ = next;
 }
 
-DriftReport Simulation::fused_sweep_team(bool pending, const WatchLines& lines,
-                                         std::span<const double> shares) {
+DriftReport Simulation::fused_sweep_team(bool pending, bool drifted, bool ahead,
+                                         const WatchLines& lines, std::span<const double> shares) {
   const HookeParams& p = params_.contact;
   const double g = gravity();
   const int nblocks = static_cast<int>(list_.block_row_begin.size()) - 1;
@@ -235,6 +239,7 @@ DriftReport Simulation::fused_sweep_team(bool pending, const WatchLines& lines,
     return std::pair<long, long>(list_.block_row_begin[b0], list_.block_row_begin[b1]);
   };
   const auto drift = [&](int b0, int b1) {
+    if (drifted) return;
     const auto [lo, hi] = particles(b0, b1);
     kick_drift_particles(store_, p.dt, g, lines, pending, lo, hi);
   };
@@ -250,7 +255,10 @@ DriftReport Simulation::fused_sweep_team(bool pending, const WatchLines& lines,
     };
     flat_wall_forces_serial(store_, params_.scene, p, within(wall_candidates_),
                             within(floor_candidates_), true);
-    next = merge_reports(next, predict_kick_drift(store_, p.dt, g, lines, lo, hi));
+    // The blocks' particles are read by no later block of this sweep (their forces are
+    // complete): the next step's kick-drift can move them now, while they are in cache.
+    next = merge_reports(next, ahead ? kick_drift_ahead(store_, p.dt, g, lines, lo, hi)
+                                     : predict_kick_drift(store_, p.dt, g, lines, lo, hi));
   };
   // Each thread sweeps its run upwards and downwards in turn, starting where the sweep
   // before ended, on the blocks still in its cache (the same bits either way).
@@ -290,10 +298,15 @@ DriftReport Simulation::begin_fused_step() {
   return next_drift_;
 }
 
+bool Simulation::may_drift_ahead(const DriftReport& drift, const StateReads& reads) const {
+  return reads && !reads(step_ + 1) && drift.new_exits == 0 && drift.below_removal == 0;
+}
+
 void Simulation::end_fused_step(const DriftReport& drift) {
-  // The sweep predicted the next step's report.
+  // The sweep predicted the next step's report (or applied that kick-drift, with this
+  // step's second half-kick).
   next_drift_known_ = true;
-  kick_pending_ = true;
+  kick_pending_ = !drifted_ahead_;
   near_moved_ += std::sqrt(drift.max_move_sq);
   ++step_;
   detect_exits_and_recirculate(drift);
@@ -309,7 +322,8 @@ void Simulation::refilter_between_steps() {
   if (refilter_due()) refilter();
 }
 
-Step Simulation::run_fused(Step max_steps, const std::function<bool()>& between) {
+Step Simulation::run_fused(Step max_steps, const std::function<bool()>& between,
+                           const StateReads& reads) {
   if (max_steps <= 0) return 0;
   refilter_between_steps();
   if (!next_step_fuses()) return 0;
@@ -317,23 +331,32 @@ Step Simulation::run_fused(Step max_steps, const std::function<bool()>& between)
   Step done = 0;
   // Written by thread 0 in the gather's body, read by all after it (TeamGather).
   bool more = true, refilter_now = false;
-  bool pending = kick_pending_;
-  DriftReport drift = begin_fused_step();
+  bool pending = kick_pending_, drifted = false, ahead = false;
+  DriftReport drift;
+  // Thread 0, with the team stopped: the flags of the step about to run.
+  const auto begin_step = [&] {
+    // between() may have completed the deferred half-kick (reading the state).
+    pending = kick_pending_;
+    drifted = std::exchange(drifted_ahead_, false);
+    drift = begin_fused_step();
+    // Never past the last step: the state is whole on return.
+    ahead = done + 1 < max_steps && may_drift_ahead(drift, reads);
+  };
+  begin_step();
   const bool parallel = parallel_step();
   const std::vector<double>& shares = balance_.shares(parallel ? omp_get_max_threads() : 1);
   // Thread 0, once the team has met: the next fused step, if there is one.
   const auto begin_next = [&] {
     more = more && next_step_fuses();
-    if (!more) return;
-    // between() may have completed the deferred half-kick (reading the state).
-    pending = kick_pending_;
-    drift = begin_fused_step();
+    if (more) begin_step();
   };
   run_team(parallel, [&] {
     while (more) {
-      const DriftReport mine = fused_sweep_team(pending, lines, shares);
+      const DriftReport mine = fused_sweep_team(pending, drifted, ahead, lines, shares);
       TeamGather<DriftReport>::run(mine, merge_reports, [&](const DriftReport& next) {
         next_drift_ = next;
+        drifted_ahead_ = ahead;
+        drifts_ahead_ += ahead ? 1 : 0;
         balance_.update();
         end_fused_step(drift);
         ++done;
@@ -350,15 +373,29 @@ Step Simulation::run_fused(Step max_steps, const std::function<bool()>& between)
       });
     }
   });
+  // Left half a step on (stopped there, or the next step needs a rebuild): that step is
+  // taken now, as the caller would have to before reading the state.
+  if (drifted_ahead_) {
+    step();
+    ++done;
+    between();
+  }
   return done;
 }
 
-Step Simulation::advance(Step n, const std::function<bool()>& after_step) {
+Step Simulation::advance(Step n, const std::function<bool()>& after_step, const StateReads& reads) {
   Step done = 0;
   bool go = true;
-  const std::function<bool()> record = [&] { return go = after_step(); };
+  // Once stopped, stopped: the step run_fused may take after a stop is called for too.
+  const std::function<bool()> record = [&] {
+    const bool more = after_step();
+    return go = go && more;
+  };
+  const Step last = step_ + n;
+  // The state after the last step is whole, whoever reads it.
+  const StateReads reads_or_last = [&](Step s) { return s >= last || reads(s); };
   while (go && done < n) {
-    const Step fused = run_fused(n - done, record);
+    const Step fused = run_fused(n - done, record, reads ? reads_or_last : StateReads{});
     done += fused;
     if (fused == 0) {
       step();
@@ -373,6 +410,8 @@ void Simulation::step() {
   // A step that fuses is a run of one fused step.
   if (run_fused(1, [] { return true; }) == 1) return;
   const bool pending = kick_pending_;
+  // The last step applied this one's kick-drift ahead: its report is known.
+  const bool drifted = std::exchange(drifted_ahead_, false);
   const WatchLines lines = watch_lines();
   // Phase by phase, in one parallel region. A step that must rebuild the list leaves the
   // region after the kick-drift, so that the rebuild runs on the whole team (a nested
@@ -387,8 +426,9 @@ void Simulation::step() {
     const int t = omp_get_thread_num(), nt = omp_get_num_threads();
     // The particles of this thread's pair blocks: they stay in its cache between phases.
     const DriftReport mine =
-        kick_drift_team(store_, params_.contact.dt, gravity(), lines, pending,
-                        thread_particle_share(list_, store_.size(), t, nt));
+        drifted ? next_drift_
+                : kick_drift_team(store_, params_.contact.dt, gravity(), lines, pending,
+                                  thread_particle_share(list_, store_.size(), t, nt));
     if (t == 0) drift = mine;
     // Every thread has the same report, so all leave together or none does.
     if (must_rebuild(mine) || must_refilter(mine)) return;

@@ -73,16 +73,28 @@ class Simulation {
                const std::vector<std::array<double, 2>>& history);
   /// One step.
   void step();
+  /// Whether anyone reads or writes the state (store(), mutable_store()) between the step
+  /// that ends at step_count() == s and the next. Empty: after every step.
+  using StateReads = std::function<bool(Step s)>;
   /// Runs up to max_steps steps, as step() would, in one parallel region for as long as each
   /// next step is a fused one (no rebuild due, nothing changed since the last step's
   /// prediction), calling between() after each step on one thread while the team waits: it
   /// sees the state as after step() and returns false to stop. Returns the steps taken; 0 when
   /// the next step is not a fused one (then call step()). The same bits as step() by step().
-  Step run_fused(Step max_steps, const std::function<bool()>& between);
+  /// After a step that `reads` says nobody looks at, the sweep applies the next step's
+  /// kick-drift to each block as it finishes, and between() must then use only what is not
+  /// the store (step_count(), exits(), list(), ...). If between() stops the run there, one
+  /// more step is taken (and between() called after it): the state is whole again on return.
+  Step run_fused(Step max_steps, const std::function<bool()>& between,
+                 const StateReads& reads = {});
   /// Runs n steps, or fewer if after_step() returns false (it is called after every step, as
-  /// run_fused's between()): runs of fused steps with run_fused, the others with step().
-  /// Returns the steps taken.
-  Step advance(Step n, const std::function<bool()>& after_step);
+  /// run_fused's between(); `reads` as there, and the state after the last step is always
+  /// whole): runs of fused steps with run_fused, the others with step(). Returns the steps
+  /// taken.
+  Step advance(Step n, const std::function<bool()>& after_step, const StateReads& reads = {});
+  /// False between a step that applied the next one's kick-drift ahead (see run_fused) and
+  /// that next step: the store then holds neither step's state.
+  bool state_whole() const { return !drifted_ahead_; }
 
   const SimParams& params() const { return params_; }
   /// The state at the end of the last step, to write to between steps (applies a deferred
@@ -109,7 +121,9 @@ class Simulation {
   const NeighborList& candidates() const { return candidates_; }
   const CellGrid& grid() const { return grid_; }
   Step step_count() const { return step_; }
-  double time() const { return static_cast<double>(step_) * params_.contact.dt; }
+  double time() const { return time_at(step_); }
+  /// The time at the end of step s, as time() will give it then.
+  double time_at(Step s) const { return static_cast<double>(s) * params_.contact.dt; }
   /// Exits of the last step, in id order.
   const std::vector<ExitEvent>& exits() const { return exits_; }
   std::int64_t rebuilds() const { return rebuilds_; }
@@ -117,6 +131,8 @@ class Simulation {
   std::int64_t refilters() const { return refilters_; }
   /// Steps that ran as one sweep over the blocks (NeighborParams::fused_step).
   std::int64_t fused_steps() const { return fused_steps_; }
+  /// Fused steps that applied the next step's kick-drift ahead (run_fused).
+  std::int64_t drifts_ahead() const { return drifts_ahead_; }
   /// The fused sweep's current shares of the work per thread (ThreadBalance).
   const std::vector<double>& thread_shares() const { return balance_.current(); }
   /// The fused sweeps' balance: their per-thread times (timing(), empty on one thread) and
@@ -184,8 +200,13 @@ class Simulation {
   /// The fused step's team function (block_sweep.hpp): returns this thread's part of the next
   /// step's report (run_fused gathers them). Thread s takes the fraction shares[s] of the
   /// blocks' work.
-  DriftReport fused_sweep_team(bool pending, const WatchLines& lines,
+  /// drifted: the step's kick-drift was applied ahead (skip it); ahead: apply the next
+  /// step's at each block's finish instead of predicting it.
+  DriftReport fused_sweep_team(bool pending, bool drifted, bool ahead, const WatchLines& lines,
                                std::span<const double> shares);
+  /// Whether a fused step whose kick-drift gave `drift` may apply the next one's ahead:
+  /// nobody reads the state after it, and no exit or removal scan reads its positions.
+  bool may_drift_ahead(const DriftReport& drift, const StateReads& reads) const;
 
   /// Applies the deferred second half-kick, if any (logically const: completes the step).
   void finish_kick() const;
@@ -198,6 +219,9 @@ class Simulation {
   // arithmetic, one pass less) unless someone looks at the state in between.
   mutable ParticleStore store_;
   mutable bool kick_pending_ = false;
+  // The store holds the next step's kick-drift already (run_fused's drift ahead): x and v
+  // half a step on, forces reset; next_drift_ is its report.
+  bool drifted_ahead_ = false;
   CellGrid grid_;
   CellSort cells_;
   NeighborList list_;
@@ -222,6 +246,7 @@ class Simulation {
   // The fused step's shares of the work per thread, from the threads' measured speeds.
   ThreadBalance balance_;
   std::int64_t fused_steps_ = 0;
+  std::int64_t drifts_ahead_ = 0;
 };
 
 }  // namespace silodem

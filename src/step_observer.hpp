@@ -15,6 +15,11 @@ class StepObserver {
   virtual void on_step(const Simulation& sim) = 0;
   /// Once, after the last step (also after an interrupt).
   virtual void on_end(const Simulation&) {}
+  /// Whether on_step after the step that ends at step_count() == s reads the state
+  /// (store()). When no observer does, that step may apply the next one's kick-drift ahead
+  /// (Simulation::run_fused); on_step may then read anything but the store. A step with
+  /// exits (Simulation::exits()) never does, so a state read on exits needs no answer here.
+  virtual bool reads_state_after(const Simulation&, Step) const { return true; }
   /// True to end the run after the current step (checked after on_step).
   virtual bool stop_requested() const { return false; }
 };

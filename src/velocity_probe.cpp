@@ -11,7 +11,7 @@ VelocityProbe::VelocityProbe(double cx, double cy, double size, double interval)
 
 bool VelocityProbe::update(const Simulation& sim, ProbeSample& sample) {
   const double t = sim.time();
-  if (t < static_cast<double>(next_sample_) * interval_) return false;
+  if (!due(t)) return false;
   ++next_sample_;
   const ParticleStore& s = sim.store();
   // Grains near the box now: the snapshot the next sample's displacements start from.

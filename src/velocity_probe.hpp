@@ -27,6 +27,8 @@ class VelocityProbe {
 
   /// Takes a snapshot if a sample is due at this step; returns true when `sample` was set.
   bool update(const Simulation& sim, ProbeSample& sample);
+  /// Whether a sample is due at time t (update then reads the state).
+  bool due(double t) const { return t >= static_cast<double>(next_sample_) * interval_; }
   double interval() const { return interval_; }
 
   /// Previous snapshot (ids and positions) as flat arrays for checkpoints, and back.

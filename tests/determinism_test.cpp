@@ -67,13 +67,19 @@ struct RunResult {
   std::int64_t fused_steps = 0;
   std::int64_t refilters = 0;
   long steps_in_regions = 0;  // steps taken by Simulation::run_fused
+  std::int64_t drifts_ahead = 0;
 };
 
+/// The steps after which a run reads the state (dumps); the others may drift ahead.
+constexpr Step kDumpEvery = 1000;
+
 /// one_region: step as RunDriver does (runs of fused steps in one parallel region, the
-/// per-step records between them on one thread), else step() by step().
+/// per-step records between them on one thread), else step() by step(). ahead (one region
+/// only): the records say they read the state only every kDumpEvery steps, so the steps
+/// between apply the next one's kick-drift ahead.
 RunResult run_with_threads(int threads, int steps, bool fused = true, int block_h = 0,
                            FloorModel floor = FloorModel::kParticles, bool one_region = false,
-                           double near_skin = NeighborParams{}.near_skin) {
+                           double near_skin = NeighborParams{}.near_skin, bool ahead = false) {
   omp_set_num_threads(threads);
   const Config c = flowing_config(floor);
   const InitialState& st = flowing_start(floor);
@@ -89,13 +95,15 @@ RunResult run_with_threads(int threads, int steps, bool fused = true, int block_
   // too.
   const auto record = [&] {
     r.exits += static_cast<long>(sim.exits().size());
-    if (sim.step_count() % 1000 == 0)
+    if (sim.step_count() % kDumpEvery == 0)
       write_lammps_dump_frame(dumps, sim.store(), sim.step_count(), 0, c.silo.width, 0, 40, true);
     return true;
   };
   const Step end = sim.step_count() + steps;
   while (sim.step_count() < end) {
-    const Step done = one_region ? sim.run_fused(end - sim.step_count(), record) : 0;
+    const Simulation::StateReads reads = [](Step s) { return s % kDumpEvery == 0; };
+    const Step done =
+        one_region ? sim.run_fused(end - sim.step_count(), record, ahead ? reads : nullptr) : 0;
     r.steps_in_regions += done;
     if (done == 0) {
       sim.step();
@@ -107,6 +115,7 @@ RunResult run_with_threads(int threads, int steps, bool fused = true, int block_
   r.rebuilds = sim.rebuilds();
   r.fused_steps = sim.fused_steps();
   r.refilters = sim.refilters();
+  r.drifts_ahead = sim.drifts_ahead();
   return r;
 }
 
@@ -158,6 +167,57 @@ TEST(Determinism, FusedStepsInOneRegionSameBitsAsStepByStep) {
   EXPECT_TRUE(region.dumps == stepwise.dumps) << "dumps differ at threads=" << n;
   EXPECT_EQ(region.exits, stepwise.exits);
   EXPECT_EQ(region.rebuilds, stepwise.rebuilds);
+}
+
+// A step after which nobody reads the state applies the next step's kick-drift to each
+// block as the sweep finishes it (the same arithmetic, earlier): the bits of step() by
+// step(), across exits, recirculation, refilters and rebuilds, at any thread count.
+TEST(Determinism, DriftAheadSameBitsAsStepByStep) {
+  const int n = threads_under_test();
+  const RunResult ahead = run_with_threads(n, 6000, true, 0, FloorModel::kParticles, true,
+                                           NeighborParams{}.near_skin, /*ahead=*/true);
+  const RunResult stepwise = run_with_threads(1, 6000, true, 0, FloorModel::kParticles, false);
+  EXPECT_EQ(stepwise.drifts_ahead, 0);
+  // Most steps are fused and see no exit: most must have drifted ahead.
+  EXPECT_GT(ahead.drifts_ahead, 6000 / 2) << "the drift ahead was hardly taken";
+  EXPECT_GT(ahead.rebuilds, 3);
+  EXPECT_GT(ahead.refilters, ahead.rebuilds);
+  EXPECT_EQ(hash_hex(ahead.hash), hash_hex(stepwise.hash)) << "threads=" << n;
+  EXPECT_TRUE(ahead.dumps == stepwise.dumps) << "dumps differ at threads=" << n;
+  EXPECT_EQ(ahead.exits, stepwise.exits);
+  EXPECT_EQ(ahead.rebuilds, stepwise.rebuilds);
+}
+
+// The state is whole after every step the reads name and half a step on after the others;
+// a stop asked for after one of those takes one more step, so the state is whole on return,
+// with the bits of stepping that far.
+TEST(Determinism, DriftAheadStopsOnAWholeState) {
+  omp_set_num_threads(threads_under_test());
+  const Config c = flowing_config();
+  const InitialState& st = flowing_start();
+  Simulation sim(sim_params(c, st.domain), st.store);
+  sim.setup();
+  const Step start = sim.step_count();
+  long calls = 0, whole_when_read = 0, whole_otherwise = 0;
+  const auto reads = [&](Step s) { return (s - start) % 10 == 0; };
+  const auto after = [&] {
+    ++calls;
+    (reads(sim.step_count()) ? whole_when_read : whole_otherwise) += sim.state_whole() ? 1 : 0;
+    return calls != 123;
+  };
+  // 123 is no multiple of 10: the stop comes half a step on.
+  EXPECT_EQ(sim.advance(500, after, reads), 124);
+  EXPECT_EQ(calls, 124);
+  EXPECT_TRUE(sim.state_whole());
+  EXPECT_EQ(whole_when_read, 12);
+  EXPECT_GT(sim.drifts_ahead(), 50);
+  // Some steps (exits, the last one before a rebuild) end whole anyway, most do not.
+  EXPECT_LT(whole_otherwise, 124 - 12 - 50);
+  Simulation ref(sim_params(c, st.domain), st.store);
+  ref.setup();
+  for (int k = 0; k < 124; ++k) ref.step();
+  EXPECT_EQ(hash_hex(state_hash(sim.store(), sim.list(), sim.step_count())),
+            hash_hex(state_hash(ref.store(), ref.list(), ref.step_count())));
 }
 
 // The pair pass tests only the near list (entries within near_skin of touching, filtered
