@@ -2,12 +2,15 @@
 # Times silodem and LAMMPS on the shared reference scene in the same invocation, alternating
 # them, and prints ns per particle-step of each and their ratio.
 #   bench/compare_lammps.sh [--steps N] [--repeats R] [--threads "1 2"] [--build DIR] [--data FILE]
-#                           [--cpus "0 1"]
+#                           [--cpus "0 1"] [--lammps-heap huge|plain]
 # --data: another settled state with the reference orifice layout (small 4 d orifice at x = 25,
 # large 8 d at x = 65), e.g. a paper-scale run's initial.data; its box gives the wall distance.
 # --cpus: also run the one-process pair (LAMMPS np=1 and silodem on 1 thread) pinned to each
 # listed CPU in turn (taskset), and print their ratio per CPU: the vCPUs of a VM can differ
 # in speed by 20 %, which an unpinned pair may straddle.
+# --lammps-heap: silodem re-executes itself with glibc's huge-page heap (GLIBC_TUNABLES=
+# glibc.malloc.hugetlb=1, src/huge_page_heap.hpp); LAMMPS gets the same heap (huge, the
+# default) or runs as Debian ships it (plain).
 # Installs Debian's lammps if `lmp` is missing. LAMMPS runs on 1 MPI rank (and on as many ranks
 # as the largest thread count, for reference).
 set -euo pipefail
@@ -19,6 +22,7 @@ threads="1 2"
 build="$root/build"
 data="$root/tests/data/settled_w40_mu0.1.data"
 cpus=""
+lammps_heap=huge
 while [ $# -gt 0 ]; do
   case "$1" in
     --steps) steps="$2"; shift 2 ;;
@@ -27,6 +31,11 @@ while [ $# -gt 0 ]; do
     --build) build="$2"; shift 2 ;;
     --data) data="$2"; shift 2 ;;
     --cpus) cpus="$2"; shift 2 ;;
+    --lammps-heap)
+      case "$2" in
+        huge|plain) lammps_heap="$2"; shift 2 ;;
+        *) echo "--lammps-heap '$2': allowed are huge and plain" >&2; exit 2 ;;
+      esac ;;
     *) echo "unknown option $1" >&2; exit 2 ;;
   esac
 done
@@ -55,6 +64,8 @@ trap 'rm -rf "$work"' EXIT
 lammps_ns() {  # ranks [pin prefix...] -> ns per particle-step
   local ranks=$1 out
   shift
+  # The heap silodem runs with (the ranks inherit it from mpirun).
+  if [ "$lammps_heap" = huge ]; then export GLIBC_TUNABLES=glibc.malloc.hugetlb=1; else unset GLIBC_TUNABLES; fi
   if [ "$ranks" -eq 1 ]; then
     out=$(cd "$work" && "$@" lmp -in "$here/lammps_silo_bench.in" -var in "$data" -var W "$width" -var N "$steps" -log "$work/l.log" >/dev/null 2>&1; cat "$work/l.log")
   else
@@ -83,6 +94,7 @@ core_latency() {
 }
 core_latency before
 echo "scene: $data ($particles particles), $steps steps, dt 2.5e-5"
+echo "heap: silodem with glibc's huge pages (glibc.malloc.hugetlb=1), LAMMPS $([ "$lammps_heap" = huge ] && echo "the same" || echo "as shipped (plain)")"
 declare -A best ratios
 keep_best() {  # key value
   if [ -z "${best[$1]:-}" ] || awk -v a="$2" -v b="${best[$1]}" 'BEGIN{exit !(a<b)}'; then best[$1]=$2; fi

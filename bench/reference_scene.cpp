@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "bench_scene.hpp"
+#include "huge_page_heap.hpp"
 #include "state_hash.hpp"
 
 namespace {
@@ -104,6 +105,8 @@ void log_sweep(std::FILE* f, const silodem::Simulation& sim, bool header) {
 
 int main(int argc, char** argv) {
   using namespace silodem;
+  // As the silodem program runs (compare_lammps.sh gives LAMMPS the same heap).
+  reexec_with_huge_page_heap(argv);
   CLI::App app{"silodem end-to-end benchmark on the LAMMPS reference scene"};
   long steps = 20000;
   int copies = 1, block_w = 2, block_h = 0;

@@ -3,12 +3,14 @@
 
 #include <CLI/CLI.hpp>
 
+#include "huge_page_heap.hpp"
 #include "replay_command.hpp"
 #include "resume_command.hpp"
 #include "run_command.hpp"
 
 int main(int argc, char** argv) {
   using namespace silodem;
+  reexec_with_huge_page_heap(argv);
   CLI::App app{"silodem: discrete-element simulation of grains draining from a two-orifice silo"};
   app.set_version_flag("--version", SILODEM_VERSION);
   app.require_subcommand(1);

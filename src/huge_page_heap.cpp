@@ -1,0 +1,45 @@
+#include "huge_page_heap.hpp"
+
+#include <unistd.h>
+
+#include <cstdlib>
+#include <cstring>
+#include <fstream>
+#include <string>
+
+namespace silodem {
+
+namespace {
+
+constexpr const char* kTunable = "glibc.malloc.hugetlb";
+
+/// Whether the kernel gives transparent huge pages to memory that asks (madvise or always).
+bool kernel_offers_huge_pages() {
+  std::ifstream f("/sys/kernel/mm/transparent_hugepage/enabled");
+  std::string modes;
+  std::getline(f, modes);
+  return modes.find("[always]") != std::string::npos ||
+         modes.find("[madvise]") != std::string::npos;
+}
+
+}  // namespace
+
+void reexec_with_huge_page_heap(char** argv) {
+  const char* off = std::getenv(kHugePagesEnv);
+  if (off && std::strcmp(off, "0") == 0) return;
+  const char* set = std::getenv("GLIBC_TUNABLES");
+  const std::string tunables = set ? set : "";
+  // Set already: by the user (who may have chosen 0) or by the re-execution itself.
+  if (tunables.find(kTunable) != std::string::npos) return;
+  if (!kernel_offers_huge_pages()) return;
+  const std::string with = (tunables.empty() ? "" : tunables + ":") + kTunable + "=1";
+  if (setenv("GLIBC_TUNABLES", with.c_str(), 1) != 0) return;
+  execv("/proc/self/exe", argv);
+  // Only on failure (no /proc, say): go on as started, without the tunable in the way.
+  if (set)
+    setenv("GLIBC_TUNABLES", set, 1);
+  else
+    unsetenv("GLIBC_TUNABLES");
+}
+
+}  // namespace silodem
