@@ -33,8 +33,13 @@ void reexec_with_huge_page_heap(char** argv) {
   if (tunables.find(kTunable) != std::string::npos) return;
   if (!kernel_offers_huge_pages()) return;
   const std::string with = (tunables.empty() ? "" : tunables + ":") + kTunable + "=1";
+  // The program's own path, not /proc/self/exe: the process keeps its name (ps, top).
+  char self[4096];
+  const ssize_t len = readlink("/proc/self/exe", self, sizeof self - 1);
+  if (len <= 0) return;
+  self[len] = '\0';
   if (setenv("GLIBC_TUNABLES", with.c_str(), 1) != 0) return;
-  execv("/proc/self/exe", argv);
+  execv(self, argv);
   // Only on failure (no /proc, say): go on as started, without the tunable in the way.
   if (set)
     setenv("GLIBC_TUNABLES", set, 1);
