@@ -100,7 +100,8 @@ class Simulation {
   /// The state at the end of the last step, to write to between steps (applies a deferred
   /// second half-kick first). The next step then runs phase by phase: it checks afresh
   /// whether it needs a rebuild. Call it again after every step(): a reference kept across
-  /// step() sees velocities without that step's second half-kick.
+  /// step() sees velocities without that step's second half-kick. Throws std::logic_error
+  /// while the state is not whole (state_whole(): a drift ahead that `reads` allowed).
   ParticleStore& mutable_store() {
     finish_kick();
     next_drift_known_ = false;
@@ -108,7 +109,8 @@ class Simulation {
     near_moved_ = std::numeric_limits<double>::infinity();
     return store_;
   }
-  /// The same to read: it leaves the next step free to run as one fused sweep.
+  /// The same to read: it leaves the next step free to run as one fused sweep (and throws as
+  /// mutable_store() does).
   const ParticleStore& store() const {
     finish_kick();
     return store_;
