@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <sstream>
+#include <stdexcept>
 
 #include "config.hpp"
 #include "lammps_io.hpp"
@@ -218,6 +219,18 @@ TEST(Determinism, DriftAheadStopsOnAWholeState) {
   for (int k = 0; k < 124; ++k) ref.step();
   EXPECT_EQ(hash_hex(state_hash(sim.store(), sim.list(), sim.step_count())),
             hash_hex(state_hash(ref.store(), ref.list(), ref.step_count())));
+}
+
+// Reading the store half a step on is a caller's error (its reads said nobody would): it
+// throws, from inside the step's parallel region, instead of handing out a mixed state.
+TEST(Determinism, ReadingTheStoreHalfAStepOnThrows) {
+  omp_set_num_threads(threads_under_test());
+  const Config c = flowing_config();
+  const InitialState& st = flowing_start();
+  Simulation sim(sim_params(c, st.domain), st.store);
+  sim.setup();
+  const auto nobody = [](Step) { return false; };
+  EXPECT_THROW(sim.advance(200, [&] { return sim.store().size() > 0; }, nobody), std::logic_error);
 }
 
 // The pair pass tests only the near list (entries within near_skin of touching, filtered
