@@ -32,6 +32,9 @@ void reexec_with_huge_page_heap(char** argv) {
   // Set already: by the user (who may have chosen 0) or by the re-execution itself.
   if (tunables.find(kTunable) != std::string::npos) return;
   if (!kernel_offers_huge_pages()) return;
+  // Under valgrind the new image would run outside it (valgrind preloads its vgpreload_*).
+  const char* preload = std::getenv("LD_PRELOAD");
+  if (preload && std::strstr(preload, "vgpreload")) return;
   const std::string with = (tunables.empty() ? "" : tunables + ":") + kTunable + "=1";
   // The program's own path, not /proc/self/exe: the process keeps its name (ps, top).
   char self[4096];

@@ -11,7 +11,8 @@ inline constexpr const char* kHugePagesEnv = "SILODEM_HUGE_PAGES";
 /// instead of hundreds of 4 KB ones (fewer TLB misses; bench/RESULTS.md). Changes no result.
 /// Returns without doing anything when the tunable is already set (by the user or by the
 /// re-execution), when SILODEM_HUGE_PAGES=0, when the kernel has transparent huge pages off,
-/// or when the re-execution fails. Call first thing in main().
+/// under valgrind (which the new image would escape), or when the re-execution fails. Call
+/// first thing in main().
 void reexec_with_huge_page_heap(char** argv);
 
 }  // namespace silodem

@@ -39,7 +39,8 @@ bool kernel_offers_huge_pages() {
 
 /// Forks a child with the given GLIBC_TUNABLES and SILODEM_HUGE_PAGES (nullopt: unset) that
 /// calls reexec_with_huge_page_heap; returns what the child reported.
-std::string child_tunables(std::optional<std::string> tunables, std::optional<std::string> switch_) {
+std::string child_tunables(std::optional<std::string> tunables, std::optional<std::string> switch_,
+                           const char* preload = nullptr) {
   const std::string report = ::testing::TempDir() + "huge_page_report.txt";
   std::remove(report.c_str());
   const pid_t pid = fork();
@@ -47,6 +48,7 @@ std::string child_tunables(std::optional<std::string> tunables, std::optional<st
     setenv(kReportEnv, report.c_str(), 1);
     tunables ? setenv("GLIBC_TUNABLES", tunables->c_str(), 1) : unsetenv("GLIBC_TUNABLES");
     switch_ ? setenv(kHugePagesEnv, switch_->c_str(), 1) : unsetenv(kHugePagesEnv);
+    if (preload) setenv("LD_PRELOAD", preload, 1);
     std::string filter = "--gtest_filter=HugePageHeapChild.WritesItsTunables";
     char* argv[] = {const_cast<char*>("huge_page_heap_test"), filter.data(), nullptr};
     reexec_with_huge_page_heap(argv);
@@ -74,6 +76,9 @@ TEST(HugePageHeap, LeavesAChosenTunableAndTheSwitchAlone) {
   // The user's own choice of the tunable, even 0, stands (and stops a second re-execution).
   EXPECT_EQ(child_tunables("glibc.malloc.hugetlb=0", std::nullopt), kNotReexecuted);
   EXPECT_EQ(child_tunables(std::nullopt, "0"), kNotReexecuted);
+  // Under valgrind (seen by its preloaded library) the new image would run outside it.
+  EXPECT_EQ(child_tunables(std::nullopt, std::nullopt, "/usr/libexec/valgrind/vgpreload_core-amd64-linux.so"),
+            kNotReexecuted);
 }
 
 }  // namespace
