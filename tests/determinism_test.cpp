@@ -125,6 +125,24 @@ int threads_under_test() {
   return v ? std::atoi(v) : 2;
 }
 
+/// Two runs of the same steps gave the same bits: hash, dumps, exits and rebuilds.
+void expect_same_run(const RunResult& a, const RunResult& b, int threads) {
+  EXPECT_EQ(hash_hex(a.hash), hash_hex(b.hash)) << "threads=" << threads;
+  EXPECT_TRUE(a.dumps == b.dumps) << "dumps differ at threads=" << threads;
+  EXPECT_EQ(a.exits, b.exits);
+  EXPECT_EQ(a.rebuilds, b.rebuilds);
+}
+
+/// A set-up simulation of the flowing start, on the thread count under test.
+Simulation started_simulation() {
+  omp_set_num_threads(threads_under_test());
+  const Config c = flowing_config();
+  const InitialState& st = flowing_start();
+  Simulation sim(sim_params(c, st.domain), st.store);
+  sim.setup();
+  return sim;
+}
+
 TEST(Determinism, SameBitsAtAnyThreadCount) {
   const int n = threads_under_test();
   const RunResult one = run_with_threads(1, 6000);
@@ -132,9 +150,7 @@ TEST(Determinism, SameBitsAtAnyThreadCount) {
   // The scene must exercise flow, recirculation and rebuilds, or the test proves little.
   EXPECT_GE(one.exits, 10) << "no flow: the test scene does not exercise recirculation";
   EXPECT_GT(one.rebuilds, 3);
-  EXPECT_EQ(hash_hex(one.hash), hash_hex(many.hash)) << "threads=" << n;
-  EXPECT_TRUE(one.dumps == many.dumps) << "dumps differ at threads=" << n;
-  EXPECT_EQ(one.exits, many.exits);
+  expect_same_run(one, many, n);
 }
 
 // The fused step (one sweep over the blocks) sums every force in the colour order's
@@ -148,10 +164,7 @@ TEST(Determinism, FusedStepSameBitsAsPhaseByPhase) {
   // Most steps need no rebuild and see no exit: most must have been fused.
   EXPECT_GT(fused.fused_steps, 6000 / 2) << "the fused path was hardly taken";
   EXPECT_GT(fused.rebuilds, 3);
-  EXPECT_EQ(hash_hex(fused.hash), hash_hex(phased.hash)) << "threads=" << n;
-  EXPECT_TRUE(fused.dumps == phased.dumps) << "dumps differ at threads=" << n;
-  EXPECT_EQ(fused.exits, phased.exits);
-  EXPECT_EQ(fused.rebuilds, phased.rebuilds);
+  expect_same_run(fused, phased, n);
 }
 
 // Runs of fused steps in one parallel region (as a run's driver steps) with the state read
@@ -164,10 +177,7 @@ TEST(Determinism, FusedStepsInOneRegionSameBitsAsStepByStep) {
   EXPECT_EQ(stepwise.steps_in_regions, 0);
   EXPECT_GT(region.steps_in_regions, 6000 / 2) << "the one-region path was hardly taken";
   EXPECT_EQ(region.fused_steps, stepwise.fused_steps);
-  EXPECT_EQ(hash_hex(region.hash), hash_hex(stepwise.hash)) << "threads=" << n;
-  EXPECT_TRUE(region.dumps == stepwise.dumps) << "dumps differ at threads=" << n;
-  EXPECT_EQ(region.exits, stepwise.exits);
-  EXPECT_EQ(region.rebuilds, stepwise.rebuilds);
+  expect_same_run(region, stepwise, n);
 }
 
 // A step after which nobody reads the state applies the next step's kick-drift to each
@@ -183,21 +193,14 @@ TEST(Determinism, DriftAheadSameBitsAsStepByStep) {
   EXPECT_GT(ahead.drifts_ahead, 6000 / 2) << "the drift ahead was hardly taken";
   EXPECT_GT(ahead.rebuilds, 3);
   EXPECT_GT(ahead.refilters, ahead.rebuilds);
-  EXPECT_EQ(hash_hex(ahead.hash), hash_hex(stepwise.hash)) << "threads=" << n;
-  EXPECT_TRUE(ahead.dumps == stepwise.dumps) << "dumps differ at threads=" << n;
-  EXPECT_EQ(ahead.exits, stepwise.exits);
-  EXPECT_EQ(ahead.rebuilds, stepwise.rebuilds);
+  expect_same_run(ahead, stepwise, n);
 }
 
 // The state is whole after every step the reads name and half a step on after the others;
 // a stop asked for after one of those takes one more step, so the state is whole on return,
 // with the bits of stepping that far.
 TEST(Determinism, DriftAheadStopsOnAWholeState) {
-  omp_set_num_threads(threads_under_test());
-  const Config c = flowing_config();
-  const InitialState& st = flowing_start();
-  Simulation sim(sim_params(c, st.domain), st.store);
-  sim.setup();
+  Simulation sim = started_simulation();
   const Step start = sim.step_count();
   long calls = 0, whole_when_read = 0, whole_otherwise = 0;
   const auto reads = [&](Step s) { return (s - start) % 10 == 0; };
@@ -214,8 +217,7 @@ TEST(Determinism, DriftAheadStopsOnAWholeState) {
   EXPECT_GT(sim.drifts_ahead(), 50);
   // Some steps (exits, the last one before a rebuild) end whole anyway, most do not.
   EXPECT_LT(whole_otherwise, 124 - 12 - 50);
-  Simulation ref(sim_params(c, st.domain), st.store);
-  ref.setup();
+  Simulation ref = started_simulation();
   for (int k = 0; k < 124; ++k) ref.step();
   EXPECT_EQ(hash_hex(state_hash(sim.store(), sim.list(), sim.step_count())),
             hash_hex(state_hash(ref.store(), ref.list(), ref.step_count())));
@@ -224,11 +226,7 @@ TEST(Determinism, DriftAheadStopsOnAWholeState) {
 // Reading the store half a step on is a caller's error (its reads said nobody would): it
 // throws, from inside the step's parallel region, instead of handing out a mixed state.
 TEST(Determinism, ReadingTheStoreHalfAStepOnThrows) {
-  omp_set_num_threads(threads_under_test());
-  const Config c = flowing_config();
-  const InitialState& st = flowing_start();
-  Simulation sim(sim_params(c, st.domain), st.store);
-  sim.setup();
+  Simulation sim = started_simulation();
   const auto nobody = [](Step) { return false; };
   EXPECT_THROW(sim.advance(200, [&] { return sim.store().size() > 0; }, nobody), std::logic_error);
 }
@@ -245,10 +243,7 @@ TEST(Determinism, NearListSameBitsAsTestingEveryEntry) {
   EXPECT_EQ(every.refilters, 0);
   // At least one refilter per rebuild interval, or the test proves little.
   EXPECT_GT(near.refilters, near.rebuilds) << "the near list was hardly filtered again";
-  EXPECT_EQ(hash_hex(near.hash), hash_hex(every.hash)) << "threads=" << n;
-  EXPECT_TRUE(near.dumps == every.dumps) << "dumps differ at threads=" << n;
-  EXPECT_EQ(near.exits, every.exits);
-  EXPECT_EQ(near.rebuilds, every.rebuilds);
+  expect_same_run(near, every, n);
   std::printf("near list: %lld refilters and %lld rebuilds in 6000 steps, %ld exits\n",
               static_cast<long long>(near.refilters), static_cast<long long>(near.rebuilds),
               near.exits);
@@ -257,11 +252,7 @@ TEST(Determinism, NearListSameBitsAsTestingEveryEntry) {
 // advance(n, f) calls f after every step, fused or not, and stops after the step at which f
 // returns false.
 TEST(Determinism, AdvanceCallsAfterEveryStepAndStopsWhenAsked) {
-  omp_set_num_threads(threads_under_test());
-  const Config c = flowing_config();
-  const InitialState& st = flowing_start();
-  Simulation sim(sim_params(c, st.domain), st.store);
-  sim.setup();
+  Simulation sim = started_simulation();
   long calls = 0;
   Step last_seen = -1;
   const auto count = [&](long stop_at) {
@@ -289,8 +280,7 @@ TEST(Determinism, ShortBlocksSameBitsWithAndWithoutFusion) {
   const int n = threads_under_test();
   const RunResult fused = run_with_threads(n, 2000, true, 4);
   const RunResult phased = run_with_threads(n, 2000, false, 4);
-  EXPECT_EQ(hash_hex(fused.hash), hash_hex(phased.hash)) << "threads=" << n;
-  EXPECT_TRUE(fused.dumps == phased.dumps) << "dumps differ at threads=" << n;
+  expect_same_run(fused, phased, n);
 }
 
 // The analytic floor's forces are added block by block in the fused step (its candidates of
@@ -300,16 +290,14 @@ TEST(Determinism, FusedStepSameBitsWithAnalyticFloor) {
   const RunResult fused = run_with_threads(n, 2000, true, 0, FloorModel::kAnalytic);
   const RunResult phased = run_with_threads(n, 2000, false, 0, FloorModel::kAnalytic);
   EXPECT_GT(fused.fused_steps, 2000 / 2) << "the fused path was hardly taken";
-  EXPECT_EQ(hash_hex(fused.hash), hash_hex(phased.hash)) << "threads=" << n;
-  EXPECT_TRUE(fused.dumps == phased.dumps) << "dumps differ at threads=" << n;
+  expect_same_run(fused, phased, n);
 }
 
 TEST(Determinism, SameRunTwiceSameHash) {
   const int n = threads_under_test();
   const RunResult a = run_with_threads(n, 2000);
   const RunResult b = run_with_threads(n, 2000);
-  EXPECT_EQ(hash_hex(a.hash), hash_hex(b.hash));
-  EXPECT_TRUE(a.dumps == b.dumps);
+  expect_same_run(a, b, n);
 }
 
 }  // namespace
