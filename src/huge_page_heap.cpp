@@ -13,7 +13,8 @@ namespace {
 
 constexpr const char* kTunable = "glibc.malloc.hugetlb";
 
-/// Whether the kernel gives transparent huge pages to memory that asks (madvise or always).
+}  // namespace
+
 bool kernel_offers_huge_pages() {
   std::ifstream f("/sys/kernel/mm/transparent_hugepage/enabled");
   std::string modes;
@@ -21,8 +22,6 @@ bool kernel_offers_huge_pages() {
   return modes.find("[always]") != std::string::npos ||
          modes.find("[madvise]") != std::string::npos;
 }
-
-}  // namespace
 
 void reexec_with_huge_page_heap(char** argv) {
   const char* off = std::getenv(kHugePagesEnv);

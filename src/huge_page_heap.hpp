@@ -15,4 +15,7 @@ inline constexpr const char* kHugePagesEnv = "SILODEM_HUGE_PAGES";
 /// first thing in main().
 void reexec_with_huge_page_heap(char** argv);
 
+/// Whether the kernel gives transparent huge pages to memory that asks (madvise or always).
+bool kernel_offers_huge_pages();
+
 }  // namespace silodem

@@ -30,13 +30,6 @@ TEST(HugePageHeapChild, WritesItsTunables) {
   write_report(report, t ? t : "");
 }
 
-bool kernel_offers_huge_pages() {
-  std::ifstream f("/sys/kernel/mm/transparent_hugepage/enabled");
-  std::string modes;
-  std::getline(f, modes);
-  return modes.find("[always]") != std::string::npos || modes.find("[madvise]") != std::string::npos;
-}
-
 /// Forks a child with the given GLIBC_TUNABLES and SILODEM_HUGE_PAGES (nullopt: unset) that
 /// calls reexec_with_huge_page_heap; returns what the child reported.
 std::string child_tunables(std::optional<std::string> tunables, std::optional<std::string> switch_,
