@@ -94,7 +94,12 @@ core_latency() {
 }
 core_latency before
 echo "scene: $data ($particles particles), $steps steps, dt 2.5e-5"
-echo "heap: silodem with glibc's huge pages (glibc.malloc.hugetlb=1), LAMMPS $([ "$lammps_heap" = huge ] && echo "the same" || echo "as shipped (plain)")"
+# silodem takes the huge-page heap unless the environment turns it off (huge_page_heap.hpp).
+silodem_heap="glibc's huge pages (glibc.malloc.hugetlb=1)"
+case "${SILODEM_HUGE_PAGES:-}:${GLIBC_TUNABLES:-}" in
+  0:*|*glibc.malloc.hugetlb=0*) silodem_heap="plain (turned off in this environment)" ;;
+esac
+echo "heap: silodem $silodem_heap; LAMMPS $([ "$lammps_heap" = huge ] && echo "glibc's huge pages" || echo "as shipped (plain)")"
 declare -A best ratios
 keep_best() {  # key value
   if [ -z "${best[$1]:-}" ] || awk -v a="$2" -v b="${best[$1]}" 'BEGIN{exit !(a<b)}'; then best[$1]=$2; fi
