@@ -25,6 +25,10 @@ struct DriftReport {
   double max_move_sq = 0;  // largest squared distance a particle moves in this step
 };
 
+/// Whether a grain crossed the exit or the removal line: the step's exit and removal scans
+/// then read (and recirculation moves) the positions the kick-drift left.
+inline bool crossed_a_line(const DriftReport& r) { return r.new_exits > 0 || r.below_removal > 0; }
+
 /// First half of velocity Verlet (nve/sphere): v += dt/2 f/m, x += dt v, w += dt/2 t/I;
 /// then reset f to gravity (f_y = -m g for mobile grains) and t to 0 for the next
 /// accumulation. With `pending_kick`, the previous step's second half-kick (same f) is

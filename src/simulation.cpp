@@ -299,7 +299,7 @@ DriftReport Simulation::begin_fused_step() {
 }
 
 bool Simulation::may_drift_ahead(const DriftReport& drift, const StateReads& reads) const {
-  return reads && !reads(step_ + 1) && drift.new_exits == 0 && drift.below_removal == 0;
+  return reads && !reads(step_ + 1) && !crossed_a_line(drift);
 }
 
 void Simulation::end_fused_step(const DriftReport& drift) {
@@ -475,7 +475,7 @@ void Simulation::detect_exits_and_recirculate(const DriftReport& drift) {
               [](const ExitEvent& a, const ExitEvent& b) { return a.id < b.id; });
   }
   // Exit marks and moved grains change what the next kick-drift will report.
-  if (drift.new_exits > 0 || drift.below_removal > 0) next_drift_known_ = false;
+  if (crossed_a_line(drift)) next_drift_known_ = false;
   if (drift.below_removal == 0) return;
   recirculator_.apply(store_, list_, sc, params_.recirculation);
   // Recirculated grains jumped (the next step rebuilds: they moved beyond half the skin).
