@@ -5,6 +5,8 @@
 #include <utility>
 #include <vector>
 
+#include "guarded_vector.hpp"
+
 namespace silodem {
 
 /// An allocator whose construct() without arguments default-initialises: a vector of numbers
@@ -31,8 +33,9 @@ class DefaultInitAllocator : public Base {
   }
 };
 
-/// A std::vector whose resize() does not write the elements it adds.
+/// A std::vector whose resize() does not write the elements it adds (a time-step array, so
+/// with the prefetch guard).
 template <class T>
-using DefaultInitVector = std::vector<T, DefaultInitAllocator<T>>;
+using DefaultInitVector = std::vector<T, DefaultInitAllocator<T, PrefetchGuardAllocator<T>>>;
 
 }  // namespace silodem

@@ -4,6 +4,7 @@
 #include <span>
 #include <vector>
 
+#include "guarded_vector.hpp"
 #include "types.hpp"
 
 namespace silodem {
@@ -40,21 +41,23 @@ class ParticleStore {
   /// Bytes held by the arrays (capacities).
   std::size_t bytes() const;
 
+  // The arrays are the time step's (GuardedVector: a thread's streaming does not pull the
+  // start of the next array, another thread's, into its cache).
   // Identity and kind.
-  std::vector<ParticleId> id;
-  std::vector<std::uint8_t> frozen;
+  GuardedVector<ParticleId> id;
+  GuardedVector<std::uint8_t> frozen;
   // Kinematics.
-  std::vector<double> x, y, vx, vy, omega;
+  GuardedVector<double> x, y, vx, vy, omega;
   // Accumulated force and z-torque.
-  std::vector<double> fx, fy, torque;
+  GuardedVector<double> fx, fy, torque;
   // Constant per-particle properties (inverse mass and inertia are 0 for frozen particles).
-  std::vector<double> radius, mass, inv_mass, inv_inertia;
+  GuardedVector<double> radius, mass, inv_mass, inv_inertia;
   // Tangential history of the contact with the side walls and with the analytic floor.
-  std::vector<double> wall_sx, wall_sy, floor_sx, floor_sy;
+  GuardedVector<double> wall_sx, wall_sy, floor_sx, floor_sy;
   // Position at the last neighbour-list build (for the skin/2 displacement check).
-  std::vector<double> x_build, y_build;
+  GuardedVector<double> x_build, y_build;
   // Set when the grain's centre has passed below the floor inside an orifice.
-  std::vector<std::uint8_t> exited;
+  GuardedVector<std::uint8_t> exited;
 };
 
 /// Sphere mass pi d^3 rho / 6 (LAMMPS atom_style sphere in 2-D with `density`).
