@@ -1,6 +1,7 @@
 #pragma once
 #include <cstddef>
 #include <new>
+#include <type_traits>
 #include <vector>
 
 namespace silodem {
@@ -39,8 +40,8 @@ class PrefetchGuardAllocator {
     return true;
   }
 
- private:
-  // Whole lines for the elements (the next allocation cannot share the last one), then the guard.
+  /// What an array of n elements takes: whole lines for the elements (the next allocation
+  /// cannot share the last one), then the guard.
   static std::size_t padded_bytes(std::size_t n) {
     return (n * sizeof(T) + kLineBytes - 1) / kLineBytes * kLineBytes + kGuardBytes;
   }
@@ -49,5 +50,15 @@ class PrefetchGuardAllocator {
 /// A std::vector for the time step's arrays (PrefetchGuardAllocator).
 template <class T>
 using GuardedVector = std::vector<T, PrefetchGuardAllocator<T>>;
+
+/// Bytes a vector holds on the heap: its capacity, and for a time-step array also the line
+/// rounding and the guard (the memory per particle reported counts them).
+template <class T, class A>
+std::size_t heap_bytes(const std::vector<T, A>& v) {
+  if constexpr (std::is_base_of_v<PrefetchGuardAllocator<T>, A>)
+    return v.capacity() == 0 ? 0 : PrefetchGuardAllocator<T>::padded_bytes(v.capacity());
+  else
+    return v.capacity() * sizeof(T);
+}
 
 }  // namespace silodem

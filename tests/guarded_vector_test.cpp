@@ -72,6 +72,18 @@ TEST(GuardedVector, TheParticleStoresArraysAreGuardedFromEachOther) {
                   extent_of(s.y_build, "y_build"), extent_of(s.id, "id")});
 }
 
+TEST(GuardedVector, HeapBytesCountTheRoundingAndTheGuard) {
+  const GuardedVector<double> a(9);  // 72 bytes: two lines, then the guard
+  EXPECT_EQ(heap_bytes(a), 128 + kGuard);
+  EXPECT_EQ(heap_bytes(GuardedVector<double>{}), 0u);
+  const std::vector<double> plain(9);
+  EXPECT_EQ(heap_bytes(plain), 72u);
+  ParticleStore s;
+  for (int i = 0; i < 100; ++i) s.add({.id = i});
+  // The store's 21 arrays, each with its guard.
+  EXPECT_GE(s.bytes(), 21 * kGuard);
+}
+
 TEST(GuardedVector, CopiesAndGrowthKeepTheElements) {
   GuardedVector<double> a;
   for (int i = 0; i < 10000; ++i) a.push_back(i * 0.5);  // reallocates through the allocator
