@@ -44,21 +44,15 @@ class SweepMarks {
 
 namespace detail {
 
-/// sweep_run's claim when the caller has none (a prefetch only: no result depends on it).
-struct NoClaim {
-  void operator()(int, int, int, int) const {}
-};
-
 /// What both directions of a run's sweep share: the run, its neighbours' marks, and the
 /// drift and pairs calls that publish them.
-template <class Drift, class Pairs, class Claim>
+template <class Drift, class Pairs>
 struct RunSteps {
   int nblocks, f, l;
   SweepMarks& marks;
   long epoch;
   Drift& drift;
   Pairs& pairs;
-  Claim& claim;
   int team = omp_get_num_threads();
 
   bool mine(int b) const { return b >= f && b < l; }
@@ -83,34 +77,6 @@ struct RunSteps {
   }
 };
 
-/// Where a run starts at an odd block f, the run below writes into blocks f (its pairs of
-/// f - 1) and f + 1 (its prefetcher, reading on from f): their lines then sit in the other
-/// core's cache, and this run's first writes to them waited for each line in turn. Once the
-/// run below has paired f - 1, this run prefetches them for writing, a part per step of its
-/// sweep (claim(b0, b1, part, parts)), while it works on other blocks; a burst of them all
-/// at once gained nothing (RESULTS, 2026-12-22).
-template <class Steps>
-class SeamClaim {
- public:
-  static constexpr int kParts = 4;
-  explicit SeamClaim(Steps& r) : r_(r), active_(r.f % 2 == 1 && r.f > 0 && r.f + 1 < r.l) {}
-  /// Issues the next part if the run below is done with the blocks; true once every part is
-  /// out (at once where there is nothing to claim).
-  bool step() {
-    if (!active_ || part_ == kParts) return true;
-    if (part_ == 0 && r_.marks.paired(r_.f - 1).load(std::memory_order_acquire) != r_.epoch)
-      return false;
-    r_.claim(r_.f, r_.f + 2, part_++, kParts);
-    return part_ == kParts;
-  }
-  bool active() const { return active_; }
-
- private:
-  Steps& r_;
-  bool active_;
-  int part_ = 0;
-};
-
 /// The upward sweep of run [r.f, r.l) (sweep_run).
 template <class Steps, class Finish>
 void sweep_up(Steps& r, Finish& finish) {
@@ -129,26 +95,17 @@ void sweep_up(Steps& r, Finish& finish) {
   const int seam = (l - 1) % 2 == 0 && l < nblocks ? l - 1 : -1;
   bool seam_paired = false;
   const bool first_odd = f % 2 == 1 && f + 1 < l;
-  // The odd first block goes after its claim is out (SeamClaim), at the earliest after the
-  // second even block, at the latest after the last.
-  SeamClaim<Steps> claim(r);
-  bool claimed = false, first_paired = false;
   for (int e = f + f % 2; e < l; e += 2) {
-    const bool first_now = first_odd && !first_paired && e >= f + 3 && claimed;
-    if (first_odd && !first_paired && e >= f + 1 && !claimed) claimed = claim.step();
     if (e != seam || !seam_paired) r.pair_even(e);
     if (e == 0) finish(0, 1);
     if (e - 1 > f) pair_odd(e - 1);
-    if (first_now) {
-      pair_odd(f);
-      first_paired = true;
-    }
+    if (first_odd && e == f + 3) pair_odd(f);
     if (seam >= 0 && !seam_paired) {
       if (e != seam) r.pair_even(seam);
       seam_paired = true;
     }
   }
-  if (first_odd && !first_paired) pair_odd(f);
+  if (first_odd && f + 3 >= l) pair_odd(f);
   // The run's last block, if odd, needs the next run's first (even) block paired.
   const int last = l - 1;
   if (last % 2 == 1) {
@@ -181,12 +138,9 @@ void sweep_down(Steps& r, Finish& finish) {
   // run does not wait while those data cross to the other core.
   const int top = l - 1;
   const bool defer_top = top % 2 == 1 && l < nblocks && top - 3 >= f;
-  // An odd first block and the one above it come last: they are claimed in the steps before.
-  SeamClaim<Steps> claim(r);
   // Even blocks from the top down, each followed by the odd block above it (its even
   // neighbours are then both paired) and that one's finish, which completes both.
   for (int e = (l - 1) / 2 * 2; e >= f; e -= 2) {
-    if (claim.active() && e <= f + 2 * SeamClaim<Steps>::kParts + 1) claim.step();
     if (e != f || !early_bottom) r.pair_even(e);
     const int o = e + 1;
     if (o < l && !(defer_top && o == top)) pair_odd(o);
@@ -223,13 +177,11 @@ enum class SweepDirection { kUp, kDown };
 /// instead of a barrier per colour. The runs cover every block once; the caller waits for the
 /// whole team after the sweep. `direction` kDown sweeps the run from its top down with the
 /// same dependencies (detail::sweep_down).
-template <class Drift, class Pairs, class Finish, class Claim = detail::NoClaim>
+template <class Drift, class Pairs, class Finish>
 void sweep_run(int nblocks, BlockRun run, SweepMarks& marks, long epoch, Drift&& drift,
-               Pairs&& pairs, Finish&& finish, SweepDirection direction = SweepDirection::kUp,
-               Claim&& claim = Claim{}) {
+               Pairs&& pairs, Finish&& finish, SweepDirection direction = SweepDirection::kUp) {
   if (run.first >= run.last) return;
-  detail::RunSteps<Drift, Pairs, Claim> r{nblocks, run.first, run.last, marks,
-                                          epoch,   drift,     pairs,    claim};
+  detail::RunSteps<Drift, Pairs> r{nblocks, run.first, run.last, marks, epoch, drift, pairs};
   if (direction == SweepDirection::kDown)
     detail::sweep_down(r, finish);
   else

@@ -1,7 +1,6 @@
 #include "simulation.hpp"
 
 #include <algorithm>
-#include <array>
 #include <chrono>
 #include <cmath>
 #include <limits>
@@ -263,38 +262,12 @@ DriftReport Simulation::fused_sweep_team(bool pending, bool drifted, bool ahead,
   };
   // Each thread sweeps its run upwards and downwards in turn, starting where the sweep
   // before ended, on the blocks still in its cache (the same bits either way).
-  const auto claim = [&](int b0, int b1, int part, int parts) {
-    prefetch_blocks_for_writing(b0, b1, part, parts);
-  };
   sweep_run(nblocks, run, marks_, sweep_epoch_, drift, pairs, finish,
-            sweep_epoch_ % 2 == 1 ? SweepDirection::kDown : SweepDirection::kUp, claim);
+            sweep_epoch_ % 2 == 1 ? SweepDirection::kDown : SweepDirection::kUp);
   // The sweep's own time, before the closing wait: what this thread's share cost it.
   balance_.record(t, run_work(list_, run),
                   std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
   return next;
-}
-
-void Simulation::prefetch_blocks_for_writing(int b0, int b1, int part, int parts) const {
-  // What the sweep writes of the blocks: the particles' motion and forces, the entries'
-  // history; the lines of all of them in turn, and of those the part-th of `parts`.
-  const long lo = list_.block_row_begin[b0], hi = list_.block_row_begin[b1];
-  const long e0 = list_.row_begin[lo], e1 = list_.row_begin[hi];
-  const std::array<const double*, 8> motion{store_.x.data(),  store_.y.data(),  store_.vx.data(),
-                                            store_.vy.data(), store_.omega.data(), store_.fx.data(),
-                                            store_.fy.data(), store_.torque.data()};
-  const std::array<const double*, 2> history{list_.hist_x.data(), list_.hist_y.data()};
-  constexpr long kPerLine = 64 / sizeof(double);
-  const long p_lines = hi > lo ? (hi - 1) / kPerLine - lo / kPerLine + 1 : 0;
-  const long e_lines = e1 > e0 ? (e1 - 1) / kPerLine - e0 / kPerLine + 1 : 0;
-  const long total = 8 * p_lines + 2 * e_lines;
-  const long first = total * part / parts, last = total * (part + 1) / parts;
-  for (long k = first; k < last; ++k) {
-    const double* line =
-        k < 8 * p_lines
-            ? motion[k / p_lines] + (lo / kPerLine + k % p_lines) * kPerLine
-            : history[(k - 8 * p_lines) / e_lines] + (e0 / kPerLine + (k - 8 * p_lines) % e_lines) * kPerLine;
-    __builtin_prefetch(line, 1, 3);
-  }
 }
 
 bool Simulation::must_rebuild(const DriftReport& r) const {

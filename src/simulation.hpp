@@ -206,9 +206,6 @@ class Simulation {
   /// step's at each block's finish instead of predicting it.
   DriftReport fused_sweep_team(bool pending, bool drifted, bool ahead, const WatchLines& lines,
                                std::span<const double> shares);
-  /// Prefetches for writing the part-th of `parts` of the lines the fused sweep writes in
-  /// blocks [b0, b1) (the seam's claim, block_sweep.hpp SeamClaim): a hint, no result.
-  void prefetch_blocks_for_writing(int b0, int b1, int part, int parts) const;
   /// Whether a fused step whose kick-drift gave `drift` may apply the next one's ahead:
   /// nobody reads the state after it, and no exit or removal scan reads its positions.
   bool may_drift_ahead(const DriftReport& drift, const StateReads& reads) const;

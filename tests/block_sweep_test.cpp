@@ -52,12 +52,6 @@ void check_sweep(int nblocks, const std::vector<BlockRun>& runs, unsigned seed,
                  Direction direction = Direction::kUp) {
   const int nt = static_cast<int>(runs.size());
   CallLog drift(nblocks), pairs(nblocks), finish(nblocks);
-  // Each claim call: its blocks, part, and tick (claim calls of one run, in call order).
-  struct ClaimCall {
-    int b0, b1, part, parts;
-    long tick;
-  };
-  std::vector<std::vector<ClaimCall>> claims(runs.size());
   std::atomic<long> clock{0};
   std::mt19937 rng(seed);
   std::vector<int> weight(nblocks);
@@ -84,32 +78,11 @@ void check_sweep(int nblocks, const std::vector<BlockRun>& runs, unsigned seed,
       const auto finish_call = [&](int b0, int b1) {
         for (int b = b0; b < b1; ++b) stamp(finish, b, [&] { busy(weight[b] / 2); });
       };
-      auto& my_claims = claims[static_cast<std::size_t>(omp_get_thread_num())];
-      my_claims.clear();
-      const auto claim_call = [&](int b0, int b1, int part, int parts) {
-        my_claims.push_back({b0, b1, part, parts, clock.fetch_add(1)});
-      };
       sweep_run(nblocks, run, marks, epoch, drift_call, pairs_call, finish_call,
-                down ? SweepDirection::kDown : SweepDirection::kUp, claim_call);
+                down ? SweepDirection::kDown : SweepDirection::kUp);
     }
     const std::string at = "nblocks " + std::to_string(nblocks) + " threads " + std::to_string(nt) +
                            " seed " + std::to_string(seed) + (down ? " down" : " up");
-    // Claims (prefetches) of a run's odd first block f and of f + 1: only after the run below
-    // paired f - 1 (else the lines would bounce between the cores), before this run pairs
-    // f, and each part once, in order.
-    for (std::size_t t = 0; t < runs.size(); ++t) {
-      const int f = runs[t].first;
-      for (std::size_t k = 0; k < claims[t].size(); ++k) {
-        const ClaimCall& c = claims[t][k];
-        ASSERT_TRUE(f % 2 == 1 && c.b0 == f && c.b1 == f + 2 && f + 2 <= runs[t].last)
-            << "claim of blocks " << c.b0 << "-" << c.b1 << " by run " << f << "-"
-            << runs[t].last << ", " << at;
-        EXPECT_EQ(c.part, static_cast<int>(k)) << at;
-        EXPECT_LT(c.part, c.parts) << at;
-        EXPECT_LT(pairs.end[f - 1], c.tick) << "claimed before block " << f - 1 << "'s pairs, " << at;
-        EXPECT_LT(c.tick, pairs.start[f]) << "claimed after block " << f << "'s pairs, " << at;
-      }
-    }
     for (int b = 0; b < nblocks; ++b) {
       ASSERT_EQ(drift.calls[b], 1) << "block " << b << " drifted, " << at;
       ASSERT_EQ(pairs.calls[b], 1) << "block " << b << " paired, " << at;
