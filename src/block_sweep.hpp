@@ -128,23 +128,16 @@ void sweep_down(Steps& r, Finish& finish) {
   const bool early_bottom = f % 2 == 0 && f > 0;
   if (f % 2 == 1) r.drift_blocks(f, f + 1);  // the run below's last (even) block reads it
   if (early_bottom) r.pair_even(f);
-  const auto pair_odd = [&](int o) {
-    if (o + 1 < nblocks && !r.mine(o + 1)) r.wait(r.marks.paired(o + 1));
-    r.pair_block(o);
-    finish(o, std::min(o + 2, nblocks));
-  };
-  // An odd top block waits for the run above's even first block, which that run pairs first
-  // thing, from data this run wrote last: it is paired one even block later, so that this
-  // run does not wait while those data cross to the other core.
-  const int top = l - 1;
-  const bool defer_top = top % 2 == 1 && l < nblocks && top - 3 >= f;
   // Even blocks from the top down, each followed by the odd block above it (its even
   // neighbours are then both paired) and that one's finish, which completes both.
   for (int e = (l - 1) / 2 * 2; e >= f; e -= 2) {
     if (e != f || !early_bottom) r.pair_even(e);
     const int o = e + 1;
-    if (o < l && !(defer_top && o == top)) pair_odd(o);
-    if (defer_top && o == top - 2) pair_odd(top);
+    if (o < l) {
+      if (o + 1 < nblocks && !r.mine(o + 1)) r.wait(r.marks.paired(o + 1));
+      r.pair_block(o);
+      finish(o, std::min(o + 2, nblocks));
+    }
     if (e == 0) finish(0, 1);
   }
   // An odd first block: after the run below's even last block and its own even neighbour.

@@ -5,8 +5,6 @@
 #include <utility>
 #include <vector>
 
-#include "guarded_vector.hpp"
-
 namespace silodem {
 
 /// An allocator whose construct() without arguments default-initialises: a vector of numbers
@@ -33,9 +31,8 @@ class DefaultInitAllocator : public Base {
   }
 };
 
-/// A std::vector whose resize() does not write the elements it adds (a time-step array, so
-/// with the prefetch guard).
+/// A std::vector whose resize() does not write the elements it adds.
 template <class T>
-using DefaultInitVector = std::vector<T, DefaultInitAllocator<T, PrefetchGuardAllocator<T>>>;
+using DefaultInitVector = std::vector<T, DefaultInitAllocator<T>>;
 
 }  // namespace silodem

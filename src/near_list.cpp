@@ -251,7 +251,7 @@ constexpr std::size_t kEntrySlack = 16;
 /// the candidates' rows `crow` and the first row's first entry q; returns the entry after
 /// the last row.
 Index rows_from_marks(const std::uint8_t* __restrict m, std::span<const Index> crow, Index r0,
-                      Index r1, Index q, GuardedVector<Index>& row_begin) {
+                      Index r1, Index q, std::vector<Index>& row_begin) {
   for (Index r = r0; r < r1; ++r) {
     row_begin[r] = q;
     const Index k0 = crow[r], len = crow[r + 1] - k0;

@@ -167,7 +167,7 @@ std::array<double, 2> NeighborList::history(Index i, Index j) const {
 }
 
 std::size_t NeighborList::bytes() const {
-  auto b = [](const auto& v) { return heap_bytes(v); };
+  auto b = [](const auto& v) { return v.capacity() * sizeof(v[0]); };
   std::size_t colours = 0;
   for (const auto& c : colour_blocks) colours += b(c);
   return b(owner) + b(row_begin) + b(partner) + b(pair_owner) + b(meff) + b(radius_j) + b(hist_x) +

@@ -24,8 +24,8 @@ inline bool closer_than(double dx, double dy, double cut) {
 /// The history (hist_x, hist_y) of a row-i entry is s seen from i (n points from j to i).
 class NeighborList {
  public:
-  GuardedVector<Index> owner;      // storage index of the particle of each row
-  GuardedVector<Index> row_begin;  // entries of row p are [row_begin[p], row_begin[p + 1])
+  std::vector<Index> owner;       // storage index of the particle of each row
+  std::vector<Index> row_begin;   // entries of row p are [row_begin[p], row_begin[p + 1])
   // The per-entry arrays grow without being zeroed: every entry is written before it is read
   // (the near list holds room for every candidate and fills it at each filter).
   DefaultInitVector<Index> partner;     // storage index of j
@@ -43,7 +43,7 @@ class NeighborList {
   // block has an even number of them (the pair pass takes 16 entries at a time), so its last
   // one may stand for no entries (all -1).
   using GroupWindows = std::array<Index, 3>;  // partners' first and second window, owners'
-  GuardedVector<GroupWindows> group_windows;
+  std::vector<GroupWindows> group_windows;
   std::vector<Index> block_window_begin;
   std::vector<Index> block_row_begin;                                 // rows of block b
   std::array<std::vector<int>, CellGrid::kNumColours> colour_blocks;  // non-empty blocks

@@ -119,7 +119,7 @@ std::size_t ParticleStore::mobile_count() const {
 }
 
 std::size_t ParticleStore::bytes() const {
-  auto b = [](const auto& v) { return heap_bytes(v); };
+  auto b = [](const auto& v) { return v.capacity() * sizeof(v[0]); };
   std::size_t total = b(id) + b(frozen) + b(exited);
   for (const auto* a : {&x, &y, &vx, &vy, &omega, &fx, &fy, &torque, &radius, &mass, &inv_mass,
                         &inv_inertia, &wall_sx, &wall_sy, &floor_sx, &floor_sy, &x_build, &y_build})

@@ -4,7 +4,6 @@
 #include <span>
 #include <vector>
 
-#include "guarded_vector.hpp"
 #include "types.hpp"
 
 namespace silodem {
@@ -41,23 +40,21 @@ class ParticleStore {
   /// Bytes held by the arrays (capacities).
   std::size_t bytes() const;
 
-  // The arrays are the time step's (GuardedVector: a thread's streaming does not pull the
-  // start of the next array, another thread's, into its cache).
   // Identity and kind.
-  GuardedVector<ParticleId> id;
-  GuardedVector<std::uint8_t> frozen;
+  std::vector<ParticleId> id;
+  std::vector<std::uint8_t> frozen;
   // Kinematics.
-  GuardedVector<double> x, y, vx, vy, omega;
+  std::vector<double> x, y, vx, vy, omega;
   // Accumulated force and z-torque.
-  GuardedVector<double> fx, fy, torque;
+  std::vector<double> fx, fy, torque;
   // Constant per-particle properties (inverse mass and inertia are 0 for frozen particles).
-  GuardedVector<double> radius, mass, inv_mass, inv_inertia;
+  std::vector<double> radius, mass, inv_mass, inv_inertia;
   // Tangential history of the contact with the side walls and with the analytic floor.
-  GuardedVector<double> wall_sx, wall_sy, floor_sx, floor_sy;
+  std::vector<double> wall_sx, wall_sy, floor_sx, floor_sy;
   // Position at the last neighbour-list build (for the skin/2 displacement check).
-  GuardedVector<double> x_build, y_build;
+  std::vector<double> x_build, y_build;
   // Set when the grain's centre has passed below the floor inside an orifice.
-  GuardedVector<std::uint8_t> exited;
+  std::vector<std::uint8_t> exited;
 };
 
 /// Sphere mass pi d^3 rho / 6 (LAMMPS atom_style sphere in 2-D with `density`).

@@ -31,8 +31,8 @@ constexpr std::uint64_t kSeed = 42, kConfigHash = 0x0123456789abcdefULL;
 const std::string kConfigToml = "[run]\nname = \"checkpoint_test\"\nseed = 42\n";
 
 /// Bitwise equality of two arrays (NaN-safe and -0 != +0).
-template <class T, class A, class B>
-bool same_bits(const std::vector<T, A>& a, const std::vector<T, B>& b) {
+template <class T>
+bool same_bits(const std::vector<T>& a, const std::vector<T>& b) {
   return a.size() == b.size() &&
          (a.empty() || std::memcmp(a.data(), b.data(), a.size() * sizeof(T)) == 0);
 }

@@ -3,7 +3,6 @@
 
 #include <algorithm>
 #include <cstring>
-#include <span>
 
 #include "scene_builder.hpp"
 #include "test_support.hpp"
@@ -43,7 +42,7 @@ Config tiny_silo(std::uint64_t seed = 7) {
   return c;
 }
 
-bool same_bits(std::span<const double> a, std::span<const double> b) {
+bool same_bits(const std::vector<double>& a, const std::vector<double>& b) {
   return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(double)) == 0;
 }
 
