@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
-# Compares two builds of silodem_reference_bench in alternating back-to-back runs (the
-# machine's speed drifts by a third within minutes, so only paired figures mean anything).
+# Compares two builds of silodem_reference_bench, or one build with and without an
+# environment switch, in alternating back-to-back runs (the machine's speed drifts by a third
+# within minutes, so only paired figures mean anything).
 #
 # usage: bench/ab_compare.sh A_BINARY B_BINARY [--threads T] [--pairs N] [--steps S] [--metric M] [--env-a VAR=VALUE] [--env-b VAR=VALUE] [-- BENCH_ARGS...]
 # Prints each pair's ns per particle-step (A/B), the median of the paired ratios A/B, each
