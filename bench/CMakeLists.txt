@@ -24,3 +24,6 @@ target_link_libraries(silodem_core_latency_bench PRIVATE CLI11::CLI11 Threads::T
 
 add_executable(silodem_divider_bench divider_bench.cpp)
 target_link_libraries(silodem_divider_bench PRIVATE benchmark::benchmark)
+
+add_executable(silodem_prefetch_spill_bench prefetch_spill_bench.cpp)
+target_link_libraries(silodem_prefetch_spill_bench PRIVATE CLI11::CLI11 Threads::Threads)
