@@ -3,13 +3,11 @@
 // meet a few times per step (marks, the end-of-step gather), and the run-boundary blocks'
 // data cross between them, so the 2-thread step slows when this rises: on the benchmark VM
 // it has read about 100 ns at times and about 500 ns at others (the host places the vCPUs),
-// switching within minutes, while one thread's speed stays the same (bench/RESULTS.md). Prints the median of
-// the batches' mean round trips; bench/compare_lammps.sh prints it before and after its runs.
+// switching within minutes, while one thread's speed stays the same (bench/RESULTS.md). Prints the
+// median of the batches' mean round trips; bench/compare_lammps.sh prints it before and after its
+// runs.
 //
 //   silodem_core_latency_bench [--cpus "0 1"] [--trips N] [--batches B]
-#include <pthread.h>
-#include <sched.h>
-
 #include <CLI/CLI.hpp>
 #include <algorithm>
 #include <atomic>
@@ -18,31 +16,9 @@
 #include <thread>
 #include <vector>
 
-#if defined(__x86_64__) || defined(__i386__)
-#include <immintrin.h>
-#endif
+#include "two_cpus.hpp"
 
-namespace {
-
-struct alignas(64) Flag {
-  std::atomic<long> value{0};
-};
-
-void relax() {
-#if defined(__x86_64__) || defined(__i386__)
-  _mm_pause();
-#endif
-}
-
-/// Pins the calling thread to one CPU; false if the CPU is not available.
-bool pin_to(int cpu) {
-  cpu_set_t set;
-  CPU_ZERO(&set);
-  CPU_SET(cpu, &set);
-  return pthread_setaffinity_np(pthread_self(), sizeof set, &set) == 0;
-}
-
-}  // namespace
+using silodem::bench::Flag, silodem::bench::pin_to, silodem::bench::relax;
 
 int main(int argc, char** argv) {
   CLI::App app{"round trip of a cache line between two CPUs"};

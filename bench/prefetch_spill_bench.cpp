@@ -11,8 +11,6 @@
 // reaches the owner's lines.
 //
 //   silodem_prefetch_spill_bench [--cpus "0 1"] [--rounds N] [--head D] [--tail D]
-#include <pthread.h>
-
 #include <CLI/CLI.hpp>
 #include <algorithm>
 #include <atomic>
@@ -22,32 +20,23 @@
 #include <thread>
 #include <vector>
 
-#include <immintrin.h>
+#include "two_cpus.hpp"
 
 namespace {
 
-bool pin_to(int cpu) {
-  cpu_set_t set;
-  CPU_ZERO(&set);
-  CPU_SET(cpu, &set);
-  return pthread_setaffinity_np(pthread_self(), sizeof set, &set) == 0;
-}
-
-struct alignas(64) Turn {
-  std::atomic<long> value{0};
-};
+using silodem::bench::Flag, silodem::bench::pin_to, silodem::bench::relax;
 
 /// Median over `rounds` of the owner's time (ns) to write its `tail` doubles at `boundary`
-/// after the streamer, on the other CPU, has streamed over the `head` doubles before it
-/// (or, with `stream` false, has only taken its turn).
-double owner_write_ns(double* data, long boundary, long head, long tail, int rounds,
-                      bool stream, const std::vector<int>& cpus, long gap = 0) {
-  Turn turn;  // even: the owner's turn, odd: the streamer's
+/// after the streamer, on the other CPU, has streamed over the `head` doubles that end `gap`
+/// doubles before it (or, with `stream` false, has only taken its turn).
+double owner_write_ns(double* data, long boundary, long head, long tail, int rounds, bool stream,
+                      const std::vector<int>& cpus, long gap = 0) {
+  Flag turn;  // even: the owner's turn, odd: the streamer's
   std::vector<double> times;
   std::thread streamer([&] {
     pin_to(cpus[1]);
     for (int r = 0; r < rounds; ++r) {
-      while (turn.value.load(std::memory_order_acquire) != 2 * r + 1) _mm_pause();
+      while (turn.value.load(std::memory_order_acquire) != 2 * r + 1) relax();
       if (stream)
         for (long i = boundary - gap - head; i < boundary - gap; ++i) data[i] = data[i] * 0.5 + 1.0;
       turn.value.store(2 * r + 2, std::memory_order_release);
@@ -55,10 +44,11 @@ double owner_write_ns(double* data, long boundary, long head, long tail, int rou
   });
   pin_to(cpus[0]);
   for (int r = 0; r < rounds; ++r) {
-    while (turn.value.load(std::memory_order_acquire) != 2 * r) _mm_pause();
+    while (turn.value.load(std::memory_order_acquire) != 2 * r) relax();
     const auto t0 = std::chrono::steady_clock::now();
     for (long i = boundary; i < boundary + tail; ++i) data[i] += 1.0;
-    _mm_mfence();  // until the stores have their lines, not only until they retire
+    // Until the stores have their lines, not only until they retire.
+    std::atomic_thread_fence(std::memory_order_seq_cst);
     const auto t1 = std::chrono::steady_clock::now();
     times.push_back(std::chrono::duration<double, std::nano>(t1 - t0).count());
     turn.value.store(2 * r + 1, std::memory_order_release);
@@ -84,7 +74,8 @@ int main(int argc, char** argv) {
   CLI11_PARSE(app, argc, argv);
   for (int cpu : cpus)
     if (!pin_to(cpu)) {
-      std::fprintf(stderr, "prefetch_spill_bench: --cpus: CPU %d is not available to this process\n", cpu);
+      std::fprintf(stderr,
+                   "prefetch_spill_bench: --cpus: CPU %d is not available to this process\n", cpu);
       return 2;
     }
 
@@ -98,7 +89,7 @@ int main(int argc, char** argv) {
   }
   std::fill(data, data + span, 1.0);
   const long aligned = (head / kPage + 1) * kPage + max_gap;  // on a page boundary
-  const long mid = aligned + kPage / 2;             // half a page on
+  const long mid = aligned + kPage / 2;                       // half a page on
   const double on_page = owner_write_ns(data, aligned, head, tail, rounds, true, cpus);
   const double mid_page = owner_write_ns(data, mid, head, tail, rounds, true, cpus);
   const double idle = owner_write_ns(data, aligned, head, tail, rounds, false, cpus);
@@ -109,7 +100,8 @@ int main(int argc, char** argv) {
   // The streamer's end that far below the owner's first line: how far the spill reaches.
   std::printf("owner_write_ns by gap (bytes) between the streamer's end and the owner's start:");
   for (long gap : {0L, 8L, 32L, 64L, 128L, 256L, 512L, 1024L, 2048L, 4096L})
-    std::printf(" %ld:%.0f", gap * 8, owner_write_ns(data, mid, head, tail, rounds, true, cpus, gap));
+    std::printf(" %ld:%.0f", gap * 8,
+                owner_write_ns(data, mid, head, tail, rounds, true, cpus, gap));
   std::printf("\n");
   std::free(data);
   return 0;
