@@ -86,7 +86,8 @@ sweep_wait() {  # -> ", faster thread waits N % of a sweep" for the last multi-t
 
 echo "machine: $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | xargs), $(nproc --all) cores; date: $(date -u +%Y-%m-%dT%H:%MZ)"
 # The 2-thread step slows when the cores are far apart (the VM's vCPUs move on the host):
-# their round trip, before and after the runs.
+# their round trip, before and after the runs and before each repeat (the state can change
+# between two repeats, and a repeat's ratios belong to the state it ran in).
 core_latency() {
   local probe="$build/bench/silodem_core_latency_bench"
   [ "$(nproc)" -ge 2 ] && [ -x "$probe" ] && echo "core round trip $1: $("$probe" | sed -n 's/^core_round_trip_ns=\([0-9]*\).*/\1/p') ns"
@@ -126,6 +127,7 @@ run_pair() {  # tag label ranks-and-threads [pin prefix...]: one LAMMPS and one 
   keep_best "s$tag" "$s"
 }
 for r in $(seq 1 "$repeats"); do
+  [ "$r" -gt 1 ] && core_latency "before repeat $r"
   for t in $threads; do
     run_pair "$t" "" "$t"
     [ "$t" -eq 1 ] && l1_now=$l && s1_now=$s
