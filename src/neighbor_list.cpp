@@ -100,8 +100,9 @@ void NeighborList::refresh_group_windows(std::size_t n, bool parallel) {
     block_window_begin[b + 1] = block_window_begin[b] + window_groups(k1 - k0);
   }
   group_windows.resize(static_cast<std::size_t>(block_window_begin[nblocks]));
-  // Blocks own disjoint runs of groups.
-#pragma omp parallel for schedule(dynamic, 1) if (parallel)
+  // Blocks own disjoint runs of groups; a static schedule gives each thread the blocks whose
+  // entries it placed (build).
+#pragma omp parallel for schedule(static) if (parallel)
   for (std::size_t b = 0; b < nblocks; ++b) refresh_block_windows(b, n, block_window_begin[b]);
 }
 
@@ -190,11 +191,20 @@ void NeighborList::build(const CellGrid& grid, const CellSort& cells, const Part
   for (int b = 0; b < nblocks; ++b)
     if (block_row_begin[b + 1] > block_row_begin[b]) colour_blocks[grid.colour_of(b)].push_back(b);
 
-  // Count.
+  // Each block's candidates, found once in the list's order (row by row), and each row's count.
+  // Static schedules: each thread then places the blocks it found, from its own cache (dynamic
+  // ones handed half of them to the other core, which cost as much as the work with the vCPUs
+  // far apart).
   std::vector<Index> count(n, 0);
-#pragma omp parallel for schedule(dynamic, 1) if (parallel)
-  for (int b = 0; b < nblocks; ++b)
-    for_each_candidate(grid, cells, store, skin, b, [&](Index p, Index, Index) { ++count[p]; });
+  std::vector<std::vector<std::array<Index, 2>>> found(static_cast<std::size_t>(nblocks));
+#pragma omp parallel for schedule(static) if (parallel)
+  for (int b = 0; b < nblocks; ++b) {
+    auto& mine = found[static_cast<std::size_t>(b)];
+    for_each_candidate(grid, cells, store, skin, b, [&](Index p, Index, Index j) {
+      mine.push_back({p, j});
+      ++count[p];
+    });
+  }
   // Scan.
   row_begin.resize(n + 1);
   row_begin[0] = 0;
@@ -208,14 +218,15 @@ void NeighborList::build(const CellGrid& grid, const CellSort& cells, const Part
   hist_y.resize(pairs);
   // Place, carrying history by pair identity.
   const std::vector<Index> old_row = old.row_of_particle(old.owner.size());
-#pragma omp parallel for schedule(dynamic, 1) if (parallel)
+#pragma omp parallel for schedule(static) if (parallel)
   for (int b = 0; b < nblocks; ++b) {
     Index last = -1, k = 0;
-    for_each_candidate(grid, cells, store, skin, b, [&](Index p, Index i, Index j) {
+    for (const auto& [p, j] : found[static_cast<std::size_t>(b)]) {
       if (p != last) {
         last = p;
         k = row_begin[p];
       }
+      const Index i = owner[p];
       partner[k] = j;
       pair_owner[k] = i;
       // LAMMPS's effective mass: a frozen partner counts as infinitely heavy.
@@ -227,7 +238,7 @@ void NeighborList::build(const CellGrid& grid, const CellSort& cells, const Part
       hist_x[k] = h[0];
       hist_y[k] = h[1];
       ++k;
-    });
+    }
   }
   refresh_group_windows(n, parallel);
   refresh_block_work();
