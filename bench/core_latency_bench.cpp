@@ -5,7 +5,7 @@
 // it has read about 100 ns at times and about 500 ns at others (the host places the vCPUs),
 // switching within minutes, while one thread's speed stays the same (bench/RESULTS.md). Prints the
 // median of the batches' mean round trips; bench/compare_lammps.sh prints it before and after its
-// runs.
+// runs and before each repeat.
 //
 //   silodem_core_latency_bench [--cpus "0 1"] [--trips N] [--batches B]
 #include <CLI/CLI.hpp>
