@@ -81,7 +81,8 @@ int main(int argc, char** argv) {
 
   constexpr long kPage = 4096 / sizeof(double);
   const long max_gap = 4096 + kPage;  // doubles: the largest gap below, and a page
-  const long span = (head / kPage + 2) * kPage + max_gap + tail + kPage;
+  // Whole pages: aligned_alloc takes a size that is a multiple of the alignment.
+  const long span = ((head + max_gap + tail) / kPage + 4) * kPage;
   auto* data = static_cast<double*>(std::aligned_alloc(4096, span * sizeof(double)));
   if (data == nullptr) {
     std::fprintf(stderr, "prefetch_spill_bench: cannot allocate %ld doubles\n", span);

@@ -11,7 +11,8 @@ namespace {
 /// Half stencil: every unordered pair of neighbouring cells is visited from exactly one side.
 constexpr std::array<std::array<int, 2>, 4> kStencil{{{1, 0}, {1, 1}, {1, -1}, {0, 1}}};
 
-/// Visits every listed partner of each row of block b, in the list's fixed order.
+/// Visits every listed partner of each row of block b, in the list's fixed order:
+/// visit(p, j) for the row at sorted position p and the partner's storage index j.
 template <class Visit>
 void for_each_candidate(const CellGrid& g, const CellSort& cells, const ParticleStore& s,
                         double skin, int b, Visit&& visit) {
@@ -31,14 +32,14 @@ void for_each_candidate(const CellGrid& g, const CellSort& cells, const Particle
         const Index i = cells.order[p];
         // Same cell, later positions.
         for (Index q = p + 1; q < cells.cell_begin[k + 1]; ++q)
-          if (within(i, cells.order[q])) visit(p, i, cells.order[q]);
+          if (within(i, cells.order[q])) visit(p, cells.order[q]);
         // Neighbour cells.
         for (const auto& off : kStencil) {
           const int nx = cx + off[0], ny = cy + off[1];
           if (nx < 0 || nx >= g.ncx || ny < 0 || ny >= g.ncy) continue;
           const int kn = g.cell_key(nx, ny);
           for (Index q = cells.cell_begin[kn]; q < cells.cell_begin[kn + 1]; ++q)
-            if (within(i, cells.order[q])) visit(p, i, cells.order[q]);
+            if (within(i, cells.order[q])) visit(p, cells.order[q]);
         }
       }
     }
@@ -129,10 +130,8 @@ void NeighborList::refresh_block_windows(std::size_t b, std::size_t n, Index fir
       const Index a = std::min(min8(vj), last_start);
       const Index c = std::max<Index>(max8(vj) - (W - 1), 0);
       const __m256i w = _mm256_set1_epi32(W);
-      const __mmask8 in_a =
-          _mm256_cmplt_epu32_mask(_mm256_sub_epi32(vj, _mm256_set1_epi32(a)), w);
-      const __mmask8 in_c =
-          _mm256_cmplt_epu32_mask(_mm256_sub_epi32(vj, _mm256_set1_epi32(c)), w);
+      const __mmask8 in_a = _mm256_cmplt_epu32_mask(_mm256_sub_epi32(vj, _mm256_set1_epi32(a)), w);
+      const __mmask8 in_c = _mm256_cmplt_epu32_mask(_mm256_sub_epi32(vj, _mm256_set1_epi32(c)), w);
       if ((in_a | in_c) == 0xff) g[0] = a, g[1] = c;
       const Index olo = min8(vo);
       if (max8(vo) - olo < W) g[2] = std::min(olo, last_start);
@@ -200,7 +199,7 @@ void NeighborList::build(const CellGrid& grid, const CellSort& cells, const Part
 #pragma omp parallel for schedule(static) if (parallel)
   for (int b = 0; b < nblocks; ++b) {
     auto& mine = found[static_cast<std::size_t>(b)];
-    for_each_candidate(grid, cells, store, skin, b, [&](Index p, Index, Index j) {
+    for_each_candidate(grid, cells, store, skin, b, [&](Index p, Index j) {
       mine.push_back({p, j});
       ++count[p];
     });
