@@ -1,6 +1,6 @@
-// Google Benchmark micro-benchmarks, one phase of the time step each, sweeping the number of
-// particles (copies of the 7162-particle reference silo) and of threads. Headline counter:
-// ns per particle and call ("ns_per_particle").
+// Google Benchmark micro-benchmarks, one phase of the time step (or the list rebuild) each,
+// sweeping the number of particles (copies of the 7162-particle reference silo) and of
+// threads. Headline counter: ns per particle and call ("ns_per_particle").
 #include <benchmark/benchmark.h>
 #include <omp.h>
 
@@ -89,6 +89,18 @@ void BM_Reorder(benchmark::State& state) {
   per_particle(state, sim);
 }
 
+/// The whole list rebuild between steps: cell sort, reorder, Verlet list with the history
+/// carried over, near-list filter, wall candidates (Simulation::rebuild).
+void BM_Rebuild(benchmark::State& state) {
+  set_threads(state);
+  Simulation& sim = scene(static_cast<int>(state.range(0)));
+  for (auto _ : state) {
+    sim.rebuild();
+    benchmark::DoNotOptimize(sim.list().partner.data());
+  }
+  per_particle(state, sim);
+}
+
 void BM_Integrate(benchmark::State& state) {
   set_threads(state);
   Simulation& sim = scene(static_cast<int>(state.range(0)));
@@ -130,6 +142,7 @@ BENCHMARK(BM_PairForces)->Apply(sweep);
 BENCHMARK(BM_ListBuild)->Apply(sweep);
 BENCHMARK(BM_CellSort)->Apply(sweep);
 BENCHMARK(BM_Reorder)->Apply(sweep);
+BENCHMARK(BM_Rebuild)->Apply(sweep);
 BENCHMARK(BM_Integrate)->Apply(sweep);
 BENCHMARK(BM_Walls)->Apply(sweep);
 BENCHMARK(BM_WholeStep)->Apply(sweep);

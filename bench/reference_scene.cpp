@@ -17,6 +17,7 @@
 #include "bench_scene.hpp"
 #include "huge_page_heap.hpp"
 #include "state_hash.hpp"
+#include "thread_blocks.hpp"
 
 namespace {
 
@@ -24,6 +25,11 @@ double cpu_seconds() {
   rusage u{};
   getrusage(RUSAGE_SELF, &u);
   return static_cast<double>(u.ru_utime.tv_sec) + 1e-6 * static_cast<double>(u.ru_utime.tv_usec);
+}
+
+/// Mean wall time of one event in microseconds (0 when there was none).
+double per_event_us(double seconds, std::int64_t events) {
+  return events > 0 ? seconds * 1e6 / static_cast<double>(events) : 0.0;
 }
 
 /// Bytes held by the store, the near list and the Verlet list (capacities), per particle.
@@ -84,7 +90,8 @@ class TouchChurn {
 };
 
 /// One row of the sweep log (--sweep-log): the step, the sweep's direction, then each
-/// thread's share of the work and sweep time in us; the header first.
+/// thread's share of the work and sweep time in us, and the first block of each thread's run
+/// after the first (where the runs meet); the header first.
 void log_sweep(std::FILE* f, const silodem::Simulation& sim, bool header) {
   const auto& shares = sim.thread_balance().last_shares();
   const auto& seconds = sim.thread_balance().last_seconds();
@@ -92,12 +99,16 @@ void log_sweep(std::FILE* f, const silodem::Simulation& sim, bool header) {
     std::fprintf(f, "step,direction");
     for (std::size_t t = 0; t < shares.size(); ++t) std::fprintf(f, ",share_%zu", t);
     for (std::size_t t = 0; t < seconds.size(); ++t) std::fprintf(f, ",sweep_us_%zu", t);
+    for (std::size_t t = 1; t < shares.size(); ++t) std::fprintf(f, ",first_block_%zu", t);
     std::fprintf(f, "\n");
   }
   std::fprintf(f, "%lld,%s", static_cast<long long>(sim.step_count()),
                sim.last_sweep_down() ? "down" : "up");
   for (double v : shares) std::fprintf(f, ",%.6f", v);
   for (double v : seconds) std::fprintf(f, ",%.3f", v * 1e6);
+  const int nt = static_cast<int>(shares.size());
+  for (int t = 1; t < nt; ++t)
+    std::fprintf(f, ",%d", silodem::thread_block_run(sim.list(), t, nt, shares).first);
   std::fprintf(f, "\n");
 }
 
@@ -194,14 +205,17 @@ int main(int argc, char** argv) {
       "silodem floor=%s mu=%g threads=%d particles=%.0f steps=%ld loop_time=%.4f s "
       "ns_per_particle_step=%.3f best_chunk_ns_per_particle_step=%.3f "
       "steps_per_s=%.1f cpu_ns_per_particle_step=%.3f bytes_per_particle=%.1f "
-      "max_rss_bytes_per_particle=%.1f rebuilds=%lld refilters=%lld fused_steps=%lld "
+      "max_rss_bytes_per_particle=%.1f rebuilds=%lld rebuild_us_each=%.1f refilters=%lld "
+      "refilter_us_each=%.1f fused_steps=%lld "
       "drifts_ahead=%lld pairs=%zu near_pairs=%zu hash=%s\n",
       floor.c_str(), mu, omp_get_max_threads(), n, steps, sec,
       sec * 1e9 / (n * static_cast<double>(steps)),
       best_chunk * 1e9 / (n * static_cast<double>(chunk)), static_cast<double>(steps) / sec,
       cpu * 1e9 / (n * static_cast<double>(steps)), bytes_per_particle(sim),
       static_cast<double>(u.ru_maxrss) * 1024.0 / n, static_cast<long long>(sim.rebuilds()),
-      static_cast<long long>(sim.refilters()), static_cast<long long>(sim.fused_steps()),
+      per_event_us(sim.rebuild_seconds(), sim.rebuilds()),
+      static_cast<long long>(sim.refilters()), per_event_us(sim.refilter_seconds(), sim.refilters()),
+      static_cast<long long>(sim.fused_steps()),
       static_cast<long long>(sim.drifts_ahead()),
       sim.candidates().num_pairs(), sim.list().num_pairs(),
       hash_hex(state_hash(sim.store(), sim.list(), sim.step_count())).c_str());

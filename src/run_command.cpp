@@ -166,14 +166,15 @@ int drive_run(RunLog& log, const Config& c, const RunDirectory& dir, const Domai
   const RunSummary r = driver.run(c.steps, &g_stop);
   const double steps = static_cast<double>(r.last_step - r.first_step);
   log.info(fmt::format("{}: {} steps, t {:.4f} tau, {:.2f} s wall, {:.0f} steps/s, {:.1f} ns per "
-                       "particle-step, {} list rebuilds, {} steps fused ({} of them drifted "
-                       "ahead: no output due after them)",
+                       "particle-step, {} list rebuilds ({:.2f} s), {} refilters ({:.2f} s), {} steps "
+                       "fused ({} of them drifted ahead: no output due after them)",
                        r.stopped_early ? r.stop_reason + " at step " + std::to_string(r.last_step)
                                        : std::string("done"),
                        r.last_step - r.first_step, sim.time(), r.wall_seconds,
                        r.wall_seconds > 0 ? steps / r.wall_seconds : 0.0,
                        steps > 0 ? r.wall_seconds * 1e9 / (steps * static_cast<double>(n)) : 0.0,
-                       sim.rebuilds(), sim.fused_steps(), sim.drifts_ahead()));
+                       sim.rebuilds(), sim.rebuild_seconds(), sim.refilters(),
+                       sim.refilter_seconds(), sim.fused_steps(), sim.drifts_ahead()));
   log.info(fmt::format("exits: {}", exits.exit_text()));
   if (dumps)
     log.info(fmt::format("dumps: {} frames in {}", dumps->frames(), RunDirectory::kDumpFile));

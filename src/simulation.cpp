@@ -28,6 +28,10 @@ double max_radius(const ParticleStore& s) {
   return r;
 }
 
+double seconds_since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
 }  // namespace
 
 Simulation::Simulation(const SimParams& params, ParticleStore store)
@@ -43,6 +47,7 @@ Simulation::Simulation(const SimParams& params, ParticleStore store)
 void Simulation::rebuild() { rebuild_from({}); }
 
 void Simulation::rebuild_from(std::span<const Index> prior_index) {
+  const auto t0 = std::chrono::steady_clock::now();
   next_drift_known_ = false;
   cells_.build(grid_, store_.x, store_.y, parallel_step());
   if (cells_.has_nonfinite) {
@@ -78,6 +83,7 @@ void Simulation::rebuild_from(std::span<const Index> prior_index) {
   store_.y_build = store_.y;
   collect_flat_wall_candidates();
   ++rebuilds_;
+  rebuild_seconds_ += seconds_since(t0);
 }
 
 void Simulation::filter_near_list(NeighborList::FilterFrom from) {
@@ -101,7 +107,11 @@ void Simulation::filter_near_list_team(NeighborList::FilterFrom from,
   list_.filter_team(candidates_, store_, reach, from, run.first, run.last);
 }
 
-void Simulation::refilter() { filter_near_list(NeighborList::FilterFrom::kRefilter); }
+void Simulation::refilter() {
+  const auto t0 = std::chrono::steady_clock::now();
+  filter_near_list(NeighborList::FilterFrom::kRefilter);
+  refilter_seconds_ += seconds_since(t0);
+}
 
 void Simulation::collect_flat_wall_candidates() {
   // A grain farther than the skin from a flat wall cannot reach it before the next build
@@ -265,8 +275,7 @@ DriftReport Simulation::fused_sweep_team(bool pending, bool drifted, bool ahead,
   sweep_run(nblocks, run, marks_, sweep_epoch_, drift, pairs, finish,
             sweep_epoch_ % 2 == 1 ? SweepDirection::kDown : SweepDirection::kUp);
   // The sweep's own time, before the closing wait: what this thread's share cost it.
-  balance_.record(t, run_work(list_, run),
-                  std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
+  balance_.record(t, run_work(list_, run), seconds_since(start));
   return next;
 }
 
@@ -331,6 +340,7 @@ Step Simulation::run_fused(Step max_steps, const std::function<bool()>& between,
   Step done = 0;
   // Written by thread 0 in the gather's body, read by all after it (TeamGather).
   bool more = true, refilter_now = false;
+  std::chrono::steady_clock::time_point refilter_start;
   bool pending = kick_pending_, drifted = false, ahead = false;
   DriftReport drift;
   // Thread 0, with the team stopped: the flags of the step about to run.
@@ -362,6 +372,7 @@ Step Simulation::run_fused(Step max_steps, const std::function<bool()>& between,
         ++done;
         more = between() && done < max_steps;
         refilter_now = more && refilter_due();
+        if (refilter_now) refilter_start = std::chrono::steady_clock::now();
         if (!refilter_now) begin_next();
       });
       if (!refilter_now) continue;
@@ -369,6 +380,7 @@ Step Simulation::run_fused(Step max_steps, const std::function<bool()>& between,
       filter_near_list_team(NeighborList::FilterFrom::kRefilter, shares);
       TeamGather<DriftReport>::run({}, merge_reports, [&](const DriftReport&) {
         near_list_filtered(NeighborList::FilterFrom::kRefilter);
+        refilter_seconds_ += seconds_since(refilter_start);
         begin_next();
       });
     }

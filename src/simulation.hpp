@@ -131,6 +131,10 @@ class Simulation {
   std::int64_t rebuilds() const { return rebuilds_; }
   /// Near lists filtered without a rebuild.
   std::int64_t refilters() const { return refilters_; }
+  /// Wall time spent in list rebuilds (sort, reorder, build, filter) and in refilters
+  /// without a rebuild, in seconds: timings only, never results.
+  double rebuild_seconds() const { return rebuild_seconds_; }
+  double refilter_seconds() const { return refilter_seconds_; }
   /// Steps that ran as one sweep over the blocks (NeighborParams::fused_step).
   std::int64_t fused_steps() const { return fused_steps_; }
   /// Fused steps that applied the next step's kick-drift ahead (run_fused).
@@ -235,6 +239,7 @@ class Simulation {
   Recirculator recirculator_;
   Step step_ = 0;
   std::int64_t rebuilds_ = 0;
+  double rebuild_seconds_ = 0.0, refilter_seconds_ = 0.0;
   std::vector<ExitEvent> exits_;
   std::vector<ParticleId> lost_;
   // Grains that can touch a side wall or the analytic floor before the next build.

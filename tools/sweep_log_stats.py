@@ -3,7 +3,10 @@
 
 Per sweep direction and overall: each thread's mean sweep time and share, the mean of
 t1 - t0 (thread 1's sweep minus thread 0's), its median and 90th percentile of |t1 - t0|, and
-the lag-1 autocorrelation of t1 - t0 (whether one step's imbalance predicts the next):
+the lag-1 autocorrelation of t1 - t0 (whether one step's imbalance predicts the next).
+Where the log names the block at which the runs meet (first_block_1), also per direction
+and parity of that block (the sweep pairs an odd and an even seam block in different
+orders, block_sweep.hpp):
 
     tools/sweep_log_stats.py F.csv
 """
@@ -30,15 +33,21 @@ def main():
     if d.size == 0 or "sweep_us_1" not in (d.dtype.names or ()):
         sys.exit(f"{a.log}: no rows with two threads (columns sweep_us_0, sweep_us_1 expected)")
     d = np.atleast_1d(d)
-    print(f"{'sweeps':>8} {'n':>6} {'t0 us':>8} {'t1 us':>8} {'share0':>7} {'mean t1-t0':>11} "
+    print(f"{'sweeps':>9} {'n':>6} {'t0 us':>8} {'t1 us':>8} {'share0':>7} {'mean t1-t0':>11} "
           f"{'med |d|':>8} {'p90 |d|':>8} {'lag-1':>6}")
-    for name, sel in (("up", d["direction"] == "up"), ("down", d["direction"] == "down"),
-                      ("all", np.ones(d.size, bool))):
+    groups = [("up", d["direction"] == "up"), ("down", d["direction"] == "down")]
+    if "first_block_1" in d.dtype.names:
+        odd = d["first_block_1"] % 2 == 1
+        for direction in ("up", "down"):
+            for parity, sel in (("even", ~odd), ("odd", odd)):
+                groups.append((f"{direction}/{parity}", (d["direction"] == direction) & sel))
+    groups.append(("all", np.ones(d.size, bool)))
+    for name, sel in groups:
         if not sel.any():
             continue
         t0, t1 = d["sweep_us_0"][sel], d["sweep_us_1"][sel]
         diff = t1 - t0
-        print(f"{name:>8} {sel.sum():>6} {t0.mean():>8.2f} {t1.mean():>8.2f} "
+        print(f"{name:>9} {sel.sum():>6} {t0.mean():>8.2f} {t1.mean():>8.2f} "
               f"{d['share_0'][sel].mean():>7.3f} {diff.mean():>11.2f} "
               f"{np.median(np.abs(diff)):>8.2f} {np.percentile(np.abs(diff), 90):>8.2f} "
               f"{lag1(diff):>6.2f}")
