@@ -169,6 +169,9 @@ int main(int argc, char** argv) {
   const double c0 = cpu_seconds();
   const auto t0 = std::chrono::steady_clock::now();
   sim.setup();
+  // The setup's build touches every array for the first time: the steps' rebuilds apart.
+  const std::int64_t setup_rebuilds = sim.rebuilds();
+  const double setup_rebuild_seconds = sim.rebuild_seconds();
   TouchChurn touch_churn;
   // The fastest chunk of `chunk` steps (timed between steps; the first starts after setup).
   double best_chunk = std::numeric_limits<double>::infinity();
@@ -205,7 +208,7 @@ int main(int argc, char** argv) {
       "silodem floor=%s mu=%g threads=%d particles=%.0f steps=%ld loop_time=%.4f s "
       "ns_per_particle_step=%.3f best_chunk_ns_per_particle_step=%.3f "
       "steps_per_s=%.1f cpu_ns_per_particle_step=%.3f bytes_per_particle=%.1f "
-      "max_rss_bytes_per_particle=%.1f rebuilds=%lld rebuild_us_each=%.1f refilters=%lld "
+      "max_rss_bytes_per_particle=%.1f rebuilds=%lld rebuild_us_each_after_setup=%.1f refilters=%lld "
       "refilter_us_each=%.1f fused_steps=%lld "
       "drifts_ahead=%lld pairs=%zu near_pairs=%zu hash=%s\n",
       floor.c_str(), mu, omp_get_max_threads(), n, steps, sec,
@@ -213,7 +216,7 @@ int main(int argc, char** argv) {
       best_chunk * 1e9 / (n * static_cast<double>(chunk)), static_cast<double>(steps) / sec,
       cpu * 1e9 / (n * static_cast<double>(steps)), bytes_per_particle(sim),
       static_cast<double>(u.ru_maxrss) * 1024.0 / n, static_cast<long long>(sim.rebuilds()),
-      per_event_us(sim.rebuild_seconds(), sim.rebuilds()),
+      per_event_us(sim.rebuild_seconds() - setup_rebuild_seconds, sim.rebuilds() - setup_rebuilds),
       static_cast<long long>(sim.refilters()), per_event_us(sim.refilter_seconds(), sim.refilters()),
       static_cast<long long>(sim.fused_steps()),
       static_cast<long long>(sim.drifts_ahead()),
