@@ -3,48 +3,11 @@
 #include <algorithm>
 
 #include "avx512_lanes.hpp"
+#include "block_candidates.hpp"
 
 namespace silodem {
 
 namespace {
-
-/// Half stencil: every unordered pair of neighbouring cells is visited from exactly one side.
-constexpr std::array<std::array<int, 2>, 4> kStencil{{{1, 0}, {1, 1}, {1, -1}, {0, 1}}};
-
-/// Visits every listed partner of each row of block b, in the list's fixed order:
-/// visit(p, j) for the row at sorted position p and the partner's storage index j.
-template <class Visit>
-void for_each_candidate(const CellGrid& g, const CellSort& cells, const ParticleStore& s,
-                        double skin, int b, Visit&& visit) {
-  const int bx = b / g.nby, by = b % g.nby;
-  const int cx0 = bx * g.block_w, cx1 = std::min(g.ncx, cx0 + g.block_w);
-  const int cy0 = by * g.block_h, cy1 = std::min(g.ncy, cy0 + g.block_h);
-  auto within = [&](Index i, Index j) {
-    if (s.frozen[i] && s.frozen[j]) return false;
-    const double dx = s.x[i] - s.x[j], dy = s.y[i] - s.y[j];
-    const double cut = s.radius[i] + s.radius[j] + skin;
-    return dx * dx + dy * dy <= cut * cut;
-  };
-  for (int cy = cy0; cy < cy1; ++cy) {
-    for (int cx = cx0; cx < cx1; ++cx) {
-      const int k = g.cell_key(cx, cy);
-      for (Index p = cells.cell_begin[k]; p < cells.cell_begin[k + 1]; ++p) {
-        const Index i = cells.order[p];
-        // Same cell, later positions.
-        for (Index q = p + 1; q < cells.cell_begin[k + 1]; ++q)
-          if (within(i, cells.order[q])) visit(p, cells.order[q]);
-        // Neighbour cells.
-        for (const auto& off : kStencil) {
-          const int nx = cx + off[0], ny = cy + off[1];
-          if (nx < 0 || nx >= g.ncx || ny < 0 || ny >= g.ncy) continue;
-          const int kn = g.cell_key(nx, ny);
-          for (Index q = cells.cell_begin[kn]; q < cells.cell_begin[kn + 1]; ++q)
-            if (within(i, cells.order[q])) visit(p, cells.order[q]);
-        }
-      }
-    }
-  }
-}
 
 /// Old history of (oi, oj) seen from oi, found in either row.
 std::array<double, 2> lookup(const NeighborList& old, std::span<const Index> old_row, Index oi,
@@ -195,14 +158,14 @@ void NeighborList::build(const CellGrid& grid, const CellSort& cells, const Part
   // ones handed half of them to the other core, which cost as much as the work with the vCPUs
   // far apart).
   std::vector<Index> count(n, 0);
-  std::vector<std::vector<std::array<Index, 2>>> found(static_cast<std::size_t>(nblocks));
-#pragma omp parallel for schedule(static) if (parallel)
-  for (int b = 0; b < nblocks; ++b) {
-    auto& mine = found[static_cast<std::size_t>(b)];
-    for_each_candidate(grid, cells, store, skin, b, [&](Index p, Index j) {
-      mine.push_back({p, j});
-      ++count[p];
-    });
+  std::vector<DefaultInitVector<Index>> found(static_cast<std::size_t>(nblocks));
+#pragma omp parallel if (parallel)
+  {
+    StencilBuffer scratch;
+#pragma omp for schedule(static)
+    for (int b = 0; b < nblocks; ++b)
+      find_block_candidates(grid, cells, store, skin, b, found[static_cast<std::size_t>(b)], count,
+                            scratch);
   }
   // Scan.
   row_begin.resize(n + 1);
@@ -219,24 +182,22 @@ void NeighborList::build(const CellGrid& grid, const CellSort& cells, const Part
   const std::vector<Index> old_row = old.row_of_particle(old.owner.size());
 #pragma omp parallel for schedule(static) if (parallel)
   for (int b = 0; b < nblocks; ++b) {
-    Index last = -1, k = 0;
-    for (const auto& [p, j] : found[static_cast<std::size_t>(b)]) {
-      if (p != last) {
-        last = p;
-        k = row_begin[p];
-      }
+    const Index* j_of = found[static_cast<std::size_t>(b)].data();
+    for (Index p = block_row_begin[b]; p < block_row_begin[b + 1]; ++p) {
       const Index i = owner[p];
-      partner[k] = j;
-      pair_owner[k] = i;
-      // LAMMPS's effective mass: a frozen partner counts as infinitely heavy.
-      const double mi = store.mass[i], mj = store.mass[j];
-      meff[k] = store.frozen[i] ? mj : (store.frozen[j] ? mi : mi * mj / (mi + mj));
-      radius_j[k] = store.radius[j];
-      const auto h = old_index.empty() ? std::array<double, 2>{0.0, 0.0}
-                                       : lookup(old, old_row, old_index[i], old_index[j]);
-      hist_x[k] = h[0];
-      hist_y[k] = h[1];
-      ++k;
+      for (Index k = row_begin[p]; k < row_begin[p + 1]; ++k) {
+        const Index j = *j_of++;
+        partner[k] = j;
+        pair_owner[k] = i;
+        // LAMMPS's effective mass: a frozen partner counts as infinitely heavy.
+        const double mi = store.mass[i], mj = store.mass[j];
+        meff[k] = store.frozen[i] ? mj : (store.frozen[j] ? mi : mi * mj / (mi + mj));
+        radius_j[k] = store.radius[j];
+        const auto h = old_index.empty() ? std::array<double, 2>{0.0, 0.0}
+                                         : lookup(old, old_row, old_index[i], old_index[j]);
+        hist_x[k] = h[0];
+        hist_y[k] = h[1];
+      }
     }
   }
   refresh_group_windows(n, parallel);
