@@ -64,21 +64,21 @@ void find_block_candidates(const CellGrid& g, const CellSort& cells, const Parti
       for (std::size_t r = 0; r < nranges; ++r)
         append_cell(cells, s, ranges[r][0], ranges[r][1], buf, n);
       // Each row against the buffer's later slots: every slot is written and kept by
-      // advancing (no branch per test), in room made for the cell's rows at once.
+      // advancing (no branch per test), in room made for the row (not for the whole cell: a
+      // cell that clamping filled with thousands of particles would need their square).
       const auto rows = static_cast<std::size_t>(p1 - p0);
-      const std::size_t w0 = partners.size();
-      partners.resize(w0 + rows * size + kSlack);
-      Index* __restrict out = partners.data() + w0;
       const Index* __restrict bi = buf.index.data();
       const double* __restrict bxs = buf.x.data();
       const double* __restrict bys = buf.y.data();
       const double* __restrict br = buf.radius.data();
       const std::uint8_t* __restrict bf = buf.frozen.data();
-      std::size_t w = 0;
       for (std::size_t m = 0; m < rows; ++m) {
+        const std::size_t row_start = partners.size();
+        partners.resize(row_start + (size - m - 1) + kSlack);
+        Index* __restrict out = partners.data() + row_start;
         const double xi = bxs[m], yi = bys[m], ri = br[m];
         const unsigned fi = bf[m];
-        const std::size_t row_start = w;
+        std::size_t w = 0;
         std::size_t c = m + 1;
 #if SILODEM_AVX512
         // 8 slots at a time, the same tests and order; lanes past the buffer's end are
@@ -110,9 +110,9 @@ void find_block_candidates(const CellGrid& g, const CellSort& cells, const Parti
           out[w] = bi[c];
           w += keep ? 1 : 0;
         }
-        count[p0 + static_cast<Index>(m)] = static_cast<Index>(w - row_start);
+        count[p0 + static_cast<Index>(m)] = static_cast<Index>(w);
+        partners.resize(row_start + w);
       }
-      partners.resize(w0 + w);
     }
   }
 }
