@@ -12,7 +12,7 @@ namespace {
 /// Half stencil: every unordered pair of neighbouring cells is visited from exactly one side.
 constexpr std::array<std::array<int, 2>, 4> kStencil{{{1, 0}, {1, 1}, {1, -1}, {0, 1}}};
 
-/// Slots past a buffer's (and a cell's output's) last one: whole vectors are loaded and stored.
+/// Slots past a buffer's (and a row's output's) last one: whole vectors are loaded and stored.
 constexpr std::size_t kSlack = 8;
 
 /// Copies the particles of sorted positions [q0, q1) to the buffer from slot n on.
