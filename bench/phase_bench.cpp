@@ -83,7 +83,7 @@ void BM_Reorder(benchmark::State& state) {
   std::vector<Index> perm(copy.size());
   std::iota(perm.begin(), perm.end(), Index{0});
   for (auto _ : state) {
-    copy.reorder(perm);
+    copy.reorder(perm, true);
     benchmark::DoNotOptimize(copy.x.data());
   }
   per_particle(state, sim);

@@ -1,8 +1,11 @@
 #include "particle_store.hpp"
 
+#include <omp.h>
+
 #include <algorithm>
 #include <numbers>
 #include <stdexcept>
+#include <type_traits>
 
 namespace silodem {
 
@@ -12,36 +15,37 @@ double sphere_mass(double radius, double density) {
 
 namespace {
 
-/// Applies fn to every array of the store, so that one list names them all.
-template <class Store, class Fn>
-void for_each_array(Store& s, Fn&& fn) {
-  fn(s.id);
-  fn(s.frozen);
-  fn(s.x);
-  fn(s.y);
-  fn(s.vx);
-  fn(s.vy);
-  fn(s.omega);
-  fn(s.fx);
-  fn(s.fy);
-  fn(s.torque);
-  fn(s.radius);
-  fn(s.mass);
-  fn(s.inv_mass);
-  fn(s.inv_inertia);
-  fn(s.wall_sx);
-  fn(s.wall_sy);
-  fn(s.floor_sx);
-  fn(s.floor_sy);
-  fn(s.x_build);
-  fn(s.y_build);
-  fn(s.exited);
+/// Applies fn to every array of the stores, the same array of each at once (fn(a.x, b.x)), so
+/// that one list names them all.
+template <class Fn, class... Stores>
+void for_each_array(Fn&& fn, Stores&... s) {
+  fn(s.id...);
+  fn(s.frozen...);
+  fn(s.x...);
+  fn(s.y...);
+  fn(s.vx...);
+  fn(s.vy...);
+  fn(s.omega...);
+  fn(s.fx...);
+  fn(s.fy...);
+  fn(s.torque...);
+  fn(s.radius...);
+  fn(s.mass...);
+  fn(s.inv_mass...);
+  fn(s.inv_inertia...);
+  fn(s.wall_sx...);
+  fn(s.wall_sy...);
+  fn(s.floor_sx...);
+  fn(s.floor_sy...);
+  fn(s.x_build...);
+  fn(s.y_build...);
+  fn(s.exited...);
 }
 
 }  // namespace
 
 void ParticleStore::reserve(std::size_t n) {
-  for_each_array(*this, [n](auto& a) { a.reserve(n); });
+  for_each_array([n](auto& a) { a.reserve(n); }, *this);
 }
 
 void ParticleStore::add(const Record& r) {
@@ -85,23 +89,33 @@ ParticleStore::Record ParticleStore::record(Index i) const {
   return r;
 }
 
-void ParticleStore::reorder(std::span<const Index> perm) {
+void ParticleStore::reorder(std::span<const Index> perm, bool parallel) {
   if (perm.size() != size()) throw std::invalid_argument("reorder: permutation size mismatch");
-  for_each_array(*this, [perm](auto& a) {
-    std::remove_reference_t<decltype(a)> out(a.size());
-    for (std::size_t k = 0; k < perm.size(); ++k) out[k] = a[perm[k]];
-    a.swap(out);
-  });
+  // The threads take the arrays in turn, each gathered into a fresh one that replaces it
+  // (one at a time per thread: a whole second store at once cost 5x in fresh pages).
+#pragma omp parallel if (parallel)
+  {
+    const int t = omp_get_thread_num(), nt = omp_get_num_threads();
+    int next = 0;
+    for_each_array(
+        [&](auto& a) {
+          if (next++ % nt != t) return;
+          std::remove_reference_t<decltype(a)> out(a.size());
+          for (std::size_t k = 0; k < perm.size(); ++k) out[k] = a[perm[k]];
+          a.swap(out);
+        },
+        *this);
+  }
 }
 
 void ParticleStore::remove_if(std::span<const std::uint8_t> drop) {
   if (drop.size() != size()) throw std::invalid_argument("remove_if: mask size mismatch");
-  for_each_array(*this, [drop](auto& a) {
+  for_each_array([drop](auto& a) {
     std::size_t w = 0;
     for (std::size_t k = 0; k < a.size(); ++k)
       if (!drop[k]) a[w++] = a[k];
     a.resize(w);
-  });
+  }, *this);
 }
 
 std::vector<Index> ParticleStore::index_of_id() const {

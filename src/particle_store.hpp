@@ -29,8 +29,9 @@ class ParticleStore {
   /// Appends a particle; mass and inertia follow from radius and density (sphere, I = 0.4 m R^2).
   void add(const Record& r);
   Record record(Index i) const;
-  /// Permutes every array: new position k holds old particle perm[k].
-  void reorder(std::span<const Index> perm);
+  /// Permutes every array: new position k holds old particle perm[k]; `parallel`: on the
+  /// team of an OpenMP parallel region started here (the same result).
+  void reorder(std::span<const Index> perm, bool parallel = false);
   /// Removes particles for which drop[i] is true, keeping the order of the others.
   void remove_if(std::span<const std::uint8_t> drop);
   /// Storage index of every id (dense map; -1 for absent ids).

@@ -66,7 +66,7 @@ void Simulation::rebuild_from(std::span<const Index> prior_index) {
   std::vector<Index> old_index(store_.size());
   if (params_.neighbor.resort != ResortPolicy::kNever) {
     // Re-sort: storage order becomes cell order, the identity for the list build.
-    store_.reorder(cells_.order);
+    store_.reorder(cells_.order, parallel_step());
     old_index = cells_.order;
     std::iota(cells_.order.begin(), cells_.order.end(), Index{0});
   } else {
