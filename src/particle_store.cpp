@@ -15,37 +15,36 @@ double sphere_mass(double radius, double density) {
 
 namespace {
 
-/// Applies fn to every array of the stores, the same array of each at once (fn(a.x, b.x)), so
-/// that one list names them all.
-template <class Fn, class... Stores>
-void for_each_array(Fn&& fn, Stores&... s) {
-  fn(s.id...);
-  fn(s.frozen...);
-  fn(s.x...);
-  fn(s.y...);
-  fn(s.vx...);
-  fn(s.vy...);
-  fn(s.omega...);
-  fn(s.fx...);
-  fn(s.fy...);
-  fn(s.torque...);
-  fn(s.radius...);
-  fn(s.mass...);
-  fn(s.inv_mass...);
-  fn(s.inv_inertia...);
-  fn(s.wall_sx...);
-  fn(s.wall_sy...);
-  fn(s.floor_sx...);
-  fn(s.floor_sy...);
-  fn(s.x_build...);
-  fn(s.y_build...);
-  fn(s.exited...);
+/// Applies fn to every array of the store, so that one list names them all.
+template <class Store, class Fn>
+void for_each_array(Store& s, Fn&& fn) {
+  fn(s.id);
+  fn(s.frozen);
+  fn(s.x);
+  fn(s.y);
+  fn(s.vx);
+  fn(s.vy);
+  fn(s.omega);
+  fn(s.fx);
+  fn(s.fy);
+  fn(s.torque);
+  fn(s.radius);
+  fn(s.mass);
+  fn(s.inv_mass);
+  fn(s.inv_inertia);
+  fn(s.wall_sx);
+  fn(s.wall_sy);
+  fn(s.floor_sx);
+  fn(s.floor_sy);
+  fn(s.x_build);
+  fn(s.y_build);
+  fn(s.exited);
 }
 
 }  // namespace
 
 void ParticleStore::reserve(std::size_t n) {
-  for_each_array([n](auto& a) { a.reserve(n); }, *this);
+  for_each_array(*this, [n](auto& a) { a.reserve(n); });
 }
 
 void ParticleStore::add(const Record& r) {
@@ -97,25 +96,23 @@ void ParticleStore::reorder(std::span<const Index> perm, bool parallel) {
   {
     const int t = omp_get_thread_num(), nt = omp_get_num_threads();
     int next = 0;
-    for_each_array(
-        [&](auto& a) {
-          if (next++ % nt != t) return;
-          std::remove_reference_t<decltype(a)> out(a.size());
-          for (std::size_t k = 0; k < perm.size(); ++k) out[k] = a[perm[k]];
-          a.swap(out);
-        },
-        *this);
+    for_each_array(*this, [&](auto& a) {
+      if (next++ % nt != t) return;
+      std::remove_reference_t<decltype(a)> out(a.size());
+      for (std::size_t k = 0; k < perm.size(); ++k) out[k] = a[perm[k]];
+      a.swap(out);
+    });
   }
 }
 
 void ParticleStore::remove_if(std::span<const std::uint8_t> drop) {
   if (drop.size() != size()) throw std::invalid_argument("remove_if: mask size mismatch");
-  for_each_array([drop](auto& a) {
+  for_each_array(*this, [drop](auto& a) {
     std::size_t w = 0;
     for (std::size_t k = 0; k < a.size(); ++k)
       if (!drop[k]) a[w++] = a[k];
     a.resize(w);
-  }, *this);
+  });
 }
 
 std::vector<Index> ParticleStore::index_of_id() const {
