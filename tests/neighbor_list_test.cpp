@@ -1,6 +1,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <array>
 #include <cstdio>
 #include <map>
 #include <random>
@@ -225,6 +226,37 @@ void check_case(const Case& c) {
                                << (missing.empty() ? 0 : missing[0].first) << ", "
                                << (missing.empty() ? 0 : missing[0].second) << ")";
   EXPECT_EQ(listed_set, near);
+
+  // The order inside each row, which fixes the order of every particle's force sum: the
+  // same cell's later positions, then the E, NE, SE and N cells' particles, each cell in
+  // sorted order (the list build's documented order, walked here one pair at a time).
+  {
+    CellSort cells;
+    cells.build(g, s.x, s.y, false);
+    ASSERT_TRUE(std::equal(cells.order.begin(), cells.order.end(), list.owner.begin()));
+    const std::array<std::array<int, 2>, 4> stencil{{{1, 0}, {1, 1}, {1, -1}, {0, 1}}};
+    for (std::size_t p = 0; p < n; ++p) {
+      const Index i = cells.order[p];
+      const int cx = g.clamp_cx(s.x[i]), cy = g.clamp_cy(s.y[i]);
+      const int k = g.cell_key(cx, cy);
+      std::vector<Index> want;
+      const auto consider = [&](Index j) {
+        if (!(s.frozen[i] && s.frozen[j]) && within_cutoff(s, i, j, c.skin)) want.push_back(j);
+      };
+      for (Index q = static_cast<Index>(p) + 1; q < cells.cell_begin[k + 1]; ++q)
+        consider(cells.order[q]);
+      for (const auto& [ox, oy] : stencil) {
+        const int nx = cx + ox, ny = cy + oy;
+        if (nx < 0 || nx >= g.ncx || ny < 0 || ny >= g.ncy) continue;
+        const int kn = g.cell_key(nx, ny);
+        for (Index q = cells.cell_begin[kn]; q < cells.cell_begin[kn + 1]; ++q)
+          consider(cells.order[q]);
+      }
+      const std::vector<Index> got(list.partner.begin() + list.row_begin[p],
+                                   list.partner.begin() + list.row_begin[p + 1]);
+      ASSERT_EQ(got, want) << "row " << p << " (id " << s.id[i] << ") in another order";
+    }
+  }
 
   // Blocks: the rows of block b are exactly the particles whose (clamped) cell is in block b.
   const int nb = g.num_blocks();
