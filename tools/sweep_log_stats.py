@@ -6,7 +6,10 @@ t1 - t0 (thread 1's sweep minus thread 0's), its median and 90th percentile of |
 the lag-1 autocorrelation of t1 - t0 (whether one step's imbalance predicts the next).
 Where the log names the block at which the runs meet (first_block_1), also per direction
 and parity of that block (the sweep pairs an odd and an even seam block in different
-orders, block_sweep.hpp):
+orders, block_sweep.hpp). Last, the longer sweep's mean per step, as the threads meet now
+(every step) and as it would be if they met only every w steps (the larger of the threads'
+sums over w steps, per step; the sweeps' times as logged): what steps that waited for each
+other less often could gain, at most.
 
     tools/sweep_log_stats.py F.csv
 """
@@ -51,6 +54,17 @@ def main():
               f"{d['share_0'][sel].mean():>7.3f} {diff.mean():>11.2f} "
               f"{np.median(np.abs(diff)):>8.2f} {np.percentile(np.abs(diff), 90):>8.2f} "
               f"{lag1(diff):>6.2f}")
+    t0, t1 = d["sweep_us_0"], d["sweep_us_1"]
+    longest = max(t0.mean(), t1.mean())
+    parts = [f"every step {np.maximum(t0, t1).mean():.2f} us"]
+    for w in (2, 4, 16):
+        n = t0.size // w * w
+        if n == 0:
+            continue
+        s0, s1 = t0[:n].reshape(-1, w).sum(1), t1[:n].reshape(-1, w).sum(1)
+        parts.append(f"every {w} {np.maximum(s0, s1).mean() / w:.2f}")
+    parts.append(f"never (the slower thread's mean) {longest:.2f}")
+    print("longer sweep per step, meeting " + ", ".join(parts))
 
 
 if __name__ == "__main__":
