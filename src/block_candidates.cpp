@@ -53,13 +53,7 @@ void find_block_candidates(const CellGrid& g, const CellSort& cells, const Parti
         ranges[nranges++] = {begin[kn], begin[kn + 1]};
         size += static_cast<std::size_t>(begin[kn + 1] - begin[kn]);
       }
-      if (buf.index.size() < size + kSlack) {
-        buf.index.resize(size + kSlack);
-        buf.x.resize(size + kSlack);
-        buf.y.resize(size + kSlack);
-        buf.radius.resize(size + kSlack);
-        buf.frozen.resize(size + kSlack);
-      }
+      buf.make_room(size + kSlack);
       std::size_t n = 0;
       for (std::size_t r = 0; r < nranges; ++r)
         append_cell(cells, s, ranges[r][0], ranges[r][1], buf, n);
@@ -103,6 +97,7 @@ void find_block_candidates(const CellGrid& g, const CellSort& cells, const Parti
           w += static_cast<std::size_t>(__builtin_popcount(keep));
         }
 #endif
+        // The whole row where AVX-512 is not there (the vector loop leaves nothing).
         for (; c < size; ++c) {
           const double dx = xi - bxs[c], dy = yi - bys[c];
           const double cut = ri + br[c] + skin;

@@ -1,4 +1,5 @@
 #pragma once
+#include <cstddef>
 #include <cstdint>
 #include <span>
 
@@ -16,6 +17,16 @@ struct StencilBuffer {
   DefaultInitVector<Index> index;
   DefaultInitVector<double> x, y, radius;
   DefaultInitVector<std::uint8_t> frozen;
+
+  /// Room for at least n slots in every array.
+  void make_room(std::size_t n) {
+    if (index.size() >= n) return;
+    index.resize(n);
+    x.resize(n);
+    y.resize(n);
+    radius.resize(n);
+    frozen.resize(n);
+  }
 };
 
 /// The Verlet-list candidates of block b in the list's fixed order: rows by sorted position;

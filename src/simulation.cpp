@@ -87,13 +87,17 @@ void Simulation::rebuild_from(std::span<const Index> prior_index) {
 }
 
 void Simulation::filter_near_list(NeighborList::FilterFrom from) {
+  const auto t0 = std::chrono::steady_clock::now();
   run_team(parallel_step(), [&] { filter_near_list_team(from, {}); });
-  near_list_filtered(from);
+  near_list_filtered(from, t0);
 }
 
-void Simulation::near_list_filtered(NeighborList::FilterFrom from) {
+void Simulation::near_list_filtered(NeighborList::FilterFrom from,
+                                    std::chrono::steady_clock::time_point started) {
   near_moved_ = 0.0;
-  if (from == NeighborList::FilterFrom::kRefilter) ++refilters_;
+  if (from != NeighborList::FilterFrom::kRefilter) return;
+  ++refilters_;
+  refilter_seconds_ += seconds_since(started);
 }
 
 void Simulation::filter_near_list_team(NeighborList::FilterFrom from,
@@ -107,11 +111,7 @@ void Simulation::filter_near_list_team(NeighborList::FilterFrom from,
   list_.filter_team(candidates_, store_, reach, from, run.first, run.last);
 }
 
-void Simulation::refilter() {
-  const auto t0 = std::chrono::steady_clock::now();
-  filter_near_list(NeighborList::FilterFrom::kRefilter);
-  refilter_seconds_ += seconds_since(t0);
-}
+void Simulation::refilter() { filter_near_list(NeighborList::FilterFrom::kRefilter); }
 
 void Simulation::collect_flat_wall_candidates() {
   // A grain farther than the skin from a flat wall cannot reach it before the next build
@@ -379,8 +379,7 @@ Step Simulation::run_fused(Step max_steps, const std::function<bool()>& between,
       // The whole team refilters, each thread the blocks it sweeps.
       filter_near_list_team(NeighborList::FilterFrom::kRefilter, shares);
       TeamGather<DriftReport>::run({}, merge_reports, [&](const DriftReport&) {
-        near_list_filtered(NeighborList::FilterFrom::kRefilter);
-        refilter_seconds_ += seconds_since(refilter_start);
+        near_list_filtered(NeighborList::FilterFrom::kRefilter, refilter_start);
         begin_next();
       });
     }

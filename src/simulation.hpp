@@ -1,4 +1,5 @@
 #pragma once
+#include <chrono>
 #include <cstddef>
 #include <cstdint>
 #include <functional>
@@ -188,8 +189,10 @@ class Simulation {
   /// filter_near_list as a team function, each thread filtering the blocks of its sweep
   /// (shares as for fused_sweep_team; empty: even).
   void filter_near_list_team(NeighborList::FilterFrom from, std::span<const double> shares);
-  /// After a filter: the motion bound starts again, and refilters are counted.
-  void near_list_filtered(NeighborList::FilterFrom from);
+  /// After a filter begun at `started`: the motion bound starts again, and refilters are
+  /// counted and timed.
+  void near_list_filtered(NeighborList::FilterFrom from,
+                          std::chrono::steady_clock::time_point started);
   /// Returns the near list's history to the candidates and filters it again.
   void refilter();
   /// Whether the list must be refiltered between steps for the next step to fuse.
