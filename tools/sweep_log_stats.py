@@ -9,7 +9,8 @@ and parity of that block (the sweep pairs an odd and an even seam block in diffe
 orders, block_sweep.hpp). Last, the longer sweep's mean per step, as the threads meet now
 (every step) and as it would be if they met only every w steps (the larger of the threads'
 sums over w steps, per step; the sweeps' times as logged): what steps that waited for each
-other less often could gain, at most.
+other less often could gain, at most; and how much of the imbalance the steps above 10 and
+50 us of it hold.
 
     tools/sweep_log_stats.py F.csv
 """
@@ -65,6 +66,12 @@ def main():
         parts.append(f"every {w} {np.maximum(s0, s1).mean() / w:.2f}")
     parts.append(f"never (the slower thread's mean) {longest:.2f}")
     print("longer sweep per step, meeting " + ", ".join(parts))
+    wait = np.abs(t1 - t0)
+    if wait.sum() > 0:
+        print("steps with |t1 - t0| above 10 / 50 us: "
+              f"{100 * (wait > 10).mean():.1f} / {100 * (wait > 50).mean():.1f} % of them, "
+              f"{100 * wait[wait > 10].sum() / wait.sum():.1f} / "
+              f"{100 * wait[wait > 50].sum() / wait.sum():.1f} % of the total |t1 - t0|")
 
 
 if __name__ == "__main__":
