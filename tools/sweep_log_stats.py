@@ -10,7 +10,7 @@ orders, block_sweep.hpp). Last, the longer sweep's mean per step, as the threads
 (every step) and as it would be if they met only every w steps (the larger of the threads'
 sums over w steps, per step; the sweeps' times as logged): what steps that waited for each
 other less often could gain, at most; and how much of the imbalance the steps above 10 and
-50 us of it hold.
+50 us of it hold, and how often the block where the runs meet moved.
 
     tools/sweep_log_stats.py F.csv
 """
@@ -55,6 +55,10 @@ def main():
               f"{d['share_0'][sel].mean():>7.3f} {diff.mean():>11.2f} "
               f"{np.median(np.abs(diff)):>8.2f} {np.percentile(np.abs(diff), 90):>8.2f} "
               f"{lag1(diff):>6.2f}")
+    if "first_block_1" in d.dtype.names and d.size > 1:
+        fb = d["first_block_1"]
+        print(f"runs' meeting block moved {1000 * np.count_nonzero(fb[1:] != fb[:-1]) / d.size:.1f}"
+              " times per 1000 steps")
     t0, t1 = d["sweep_us_0"], d["sweep_us_1"]
     longest = max(t0.mean(), t1.mean())
     parts = [f"every step {np.maximum(t0, t1).mean():.2f} us"]
