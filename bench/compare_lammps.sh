@@ -2,7 +2,7 @@
 # Times silodem and LAMMPS on the shared reference scene in the same invocation, alternating
 # them, and prints ns per particle-step of each and their ratio.
 #   bench/compare_lammps.sh [--steps N] [--repeats R] [--threads "1 2"] [--build DIR] [--data FILE]
-#                           [--cpus "0 1"] [--lammps-heap huge|plain]
+#                           [--cpus "0 1"] [--lammps-heap huge|plain] [--ceiling]
 # --data: another settled state with the reference orifice layout (small 4 d orifice at x = 25,
 # large 8 d at x = 65), e.g. a paper-scale run's initial.data; its box gives the wall distance.
 # --cpus: also run the one-process pair (LAMMPS np=1 and silodem on 1 thread) pinned to each
@@ -11,6 +11,10 @@
 # --lammps-heap: silodem re-executes itself with glibc's huge-page heap (GLIBC_TUNABLES=
 # glibc.malloc.hugetlb=1, src/huge_page_heap.hpp); LAMMPS gets the same heap (huge, the
 # default) or runs as Debian ships it (plain).
+# --ceiling: each repeat also runs two 1-thread silodem processes at once, one pinned to each
+# of CPUs 0 and 1, and prints how much more the two do together than the lone 1-thread run:
+# the 2-thread speed-up the machine gives two streams that share nothing (its cores slow each
+# other through the host, shared caches and clocks), against which threads=1/threads=2 reads.
 # Installs Debian's lammps if `lmp` is missing. LAMMPS runs on 1 MPI rank (and on as many ranks
 # as the largest thread count, for reference).
 set -euo pipefail
@@ -23,6 +27,7 @@ build="$root/build"
 data="$root/tests/data/settled_w40_mu0.1.data"
 cpus=""
 lammps_heap=huge
+ceiling=0
 while [ $# -gt 0 ]; do
   case "$1" in
     --steps) steps="$2"; shift 2 ;;
@@ -31,6 +36,7 @@ while [ $# -gt 0 ]; do
     --build) build="$2"; shift 2 ;;
     --data) data="$2"; shift 2 ;;
     --cpus) cpus="$2"; shift 2 ;;
+    --ceiling) ceiling=1; shift ;;
     --lammps-heap)
       case "$2" in
         huge|plain) lammps_heap="$2"; shift 2 ;;
@@ -78,6 +84,16 @@ silodem_ns() {  # threads [pin prefix...] -> ns per particle-step (wall clock)
   shift
   OMP_NUM_THREADS=$t "$@" "$bin" --steps "$steps" --data "$data" >"$work/s.out"
   sed -n 's/.* ns_per_particle_step=\([0-9.]*\).*/\1/p' "$work/s.out"
+}
+silodem_two_at_once() {  # -> "a b": ns per particle-step of two 1-thread runs on CPUs 0 and 1 at once
+  OMP_NUM_THREADS=1 taskset -c 0 "$bin" --steps "$steps" --data "$data" >"$work/c0.out" &
+  local other=$!
+  OMP_NUM_THREADS=1 taskset -c 1 "$bin" --steps "$steps" --data "$data" >"$work/c1.out"
+  wait "$other"
+  local a b
+  a=$(sed -n 's/.* ns_per_particle_step=\([0-9.]*\).*/\1/p' "$work/c0.out")
+  b=$(sed -n 's/.* ns_per_particle_step=\([0-9.]*\).*/\1/p' "$work/c1.out")
+  echo "$(measured "silodem 1 thread on CPU 0 (two at once)" "$a") $(measured "silodem 1 thread on CPU 1 (two at once)" "$b")"
 }
 sweep_wait() {  # -> ", faster thread waits N % of a sweep" for the last multi-thread silodem run
   sed -n 's/.* spread_over_longest=\([0-9.]*\).*/\1/p' "$work/s.out" |
@@ -134,6 +150,14 @@ for r in $(seq 1 "$repeats"); do
     keep_ratio "np1/s$t" "$l1_now" "$s"
     keep_ratio "s1/s$t" "$s1_now" "$s"
   done
+  if [ "$ceiling" -eq 1 ]; then
+    pair=$(silodem_two_at_once)
+    read -r c0 c1 <<<"$pair"
+    # Together they do 1/c0 + 1/c1 particle-steps per ns: that over the lone run's 1/s1.
+    both=$(awk -v a="$c0" -v b="$c1" -v s="$s1_now" 'BEGIN{printf "%.2f", s * (1 / a + 1 / b)}')
+    echo "repeat $r: two 1-thread silodem at once, CPU 0 ${c0} and CPU 1 ${c1} ns/particle-step: together ${both}x the lone 1-thread run"
+    ratios[ceiling]="${ratios[ceiling]:-} $both"
+  fi
   for c in $cpus; do
     run_pair "1@$c" " on CPU $c:" 1 taskset -c "$c"
     keep_ratio "np1/s1@$c" "$l" "$s"
@@ -150,6 +174,10 @@ for t in $threads; do
   echo "    median of the repeats' lammps(np=1)/silodem(threads=$t): $(median ${ratios[np1/s$t]})x;" \
     "silodem threads=1/threads=$t: $(median ${ratios[s1/s$t]})x"
 done
+if [ "$ceiling" -eq 1 ]; then
+  # shellcheck disable=SC2086
+  echo "  median of the repeats' two 1-thread processes at once over one alone (the machine's ceiling for threads=1/threads=2): $(median ${ratios[ceiling]})x"
+fi
 for c in $cpus; do
   printf "  pinned to CPU %s:  lammps np=1 %s  silodem 1 thread %s  lammps(np=1)/silodem = %.2fx\n" \
     "$c" "${best[l1@$c]}" "${best[s1@$c]}" "$(awk -v a="${best[l1@$c]}" -v b="${best[s1@$c]}" 'BEGIN{print a/b}')"
