@@ -28,22 +28,17 @@ class SweepMarks {
   void resize(int nblocks) {
     drifted_ = std::make_unique<Mark[]>(static_cast<std::size_t>(nblocks));
     paired_ = std::make_unique<Mark[]>(static_cast<std::size_t>(nblocks));
-    claimed_ = std::make_unique<Mark[]>(static_cast<std::size_t>(nblocks));
     size_ = nblocks;
   }
   int size() const { return size_; }
   std::atomic<long>& drifted(int b) { return drifted_[b].epoch; }
   std::atomic<long>& paired(int b) { return paired_[b].epoch; }
-  /// Takes block b for sweep `epoch`: true for the first thread to ask (sweep_pair).
-  bool claim(int b, long epoch) {
-    return claimed_[b].epoch.exchange(epoch, std::memory_order_acq_rel) != epoch;
-  }
 
  private:
   struct alignas(64) Mark {
     std::atomic<long> epoch{-1};
   };
-  std::unique_ptr<Mark[]> drifted_, paired_, claimed_;
+  std::unique_ptr<Mark[]> drifted_, paired_;
   int size_ = 0;
 };
 
@@ -184,119 +179,6 @@ void sweep_run(int nblocks, BlockRun run, SweepMarks& marks, long epoch, Drift&&
     detail::sweep_down(r, finish);
   else
     detail::sweep_up(r, finish);
-}
-
-namespace detail {
-
-/// One thread's part of sweep_pair: legs of even blocks claimed one at a time, the odd blocks
-/// between a leg's even blocks, and the odd blocks where two legs meet.
-template <class Drift, class Pairs, class Finish>
-struct PairSweep {
-  int nblocks;
-  BlockRun segment;
-  SweepMarks& marks;
-  long epoch;
-  Drift& drift;
-  Pairs& pairs;
-  Finish& finish;
-  int meeting[4] = {};  // odd blocks between this thread's legs and another's
-  int nmeeting = 0;
-
-  bool exists(int b) const { return b >= 0 && b < nblocks; }
-  bool in_segment(int e) const { return e >= segment.first && e < segment.last; }
-  void pair_block(int b) {
-    pairs(b);
-    marks.paired(b).store(epoch, std::memory_order_release);
-  }
-  void pair_odd(int o) {
-    pair_block(o);
-    finish(o, std::min(o + 2, nblocks));
-  }
-  /// An even block e: drifted with e + 1 (no other block's pairs read e + 1 before pairs(e)),
-  /// then paired; it waits for nothing.
-  void even_block(int e) {
-    drift(e, std::min(e + 2, nblocks));
-    pair_block(e);
-    if (e == 0) finish(0, 1);
-  }
-  /// The odd block o beside this thread's paired even block e: paired now if e is its only
-  /// even neighbour, else kept for the end (the other is another leg's, maybe another thread's).
-  void beside(int o, int e) {
-    if (!exists(o)) return;
-    if (!exists(2 * o - e))
-      pair_odd(o);
-    else
-      meeting[nmeeting++] = o;
-  }
-  /// Claims the segment's even blocks from even `start` in steps of 2 * dir until one is
-  /// taken or past the segment's end; true if it took some and reached the end.
-  bool leg(int start, int dir) {
-    int prev = -1;
-    for (int e = start; in_segment(e) && marks.claim(e, epoch); e += 2 * dir) {
-      even_block(e);
-      if (prev < 0)
-        beside(e - dir, e);
-      else
-        pair_odd(e - dir);  // between two of this leg's even blocks, both paired
-      prev = e;
-    }
-    if (prev >= 0) beside(prev + dir, prev);
-    return prev >= 0 && !in_segment(prev + 2 * dir);
-  }
-  /// The odd blocks where this thread's legs met another's: the first thread to claim one
-  /// pairs it, once both even neighbours are paired (their claimers never wait).
-  void meetings(int team) {
-    for (int i = 0; i < nmeeting; ++i) {
-      const int o = meeting[i];
-      if (!marks.claim(o, epoch)) continue;
-      for (const int e : {o - 1, o + 1})
-        TeamBarrier::spin_until(
-            team, [&] { return marks.paired(e).load(std::memory_order_acquire) == epoch; });
-      pair_odd(o);
-    }
-  }
-};
-
-}  // namespace detail
-
-/// Which part of a segment's sweep a thread takes (sweep_pair).
-enum class PairRole { kLower, kUpper, kAlone };
-
-/// One thread's part of the fused step when threads share segments of blocks two by two, with
-/// the point where a segment's two threads meet left to the sweep: each takes (claims) the
-/// segment's even blocks one at a time until it reaches one the other took, so a thread the
-/// host slows takes fewer blocks within the same step. Steps alternate between sweeping
-/// towards each other (the lower thread up from the segment's bottom, the upper down from its
-/// top) and away from each other from odd block `seam` (last the meeting point), so each
-/// thread starts on the blocks it swept last, still in its cache; a thread that reaches its
-/// end first then sweeps from the far end towards the other. A thread alone in its segment
-/// sweeps it upwards. An even block e is drifted with e + 1 and paired; an odd block between
-/// two even blocks of one thread is paired and finished by it; an odd block between two
-/// threads' even blocks (in one segment or across two) goes to the first to claim it, once
-/// both are paired. These are sweep_run's dependencies, so the bits are the same. Returns the
-/// odd block where the sweep towards the other met it (-1 if there was none).
-template <class Drift, class Pairs, class Finish>
-int sweep_pair(int nblocks, BlockRun segment, PairRole role, bool towards, int seam, int team,
-               SweepMarks& marks, long epoch, Drift&& drift, Pairs&& pairs, Finish&& finish) {
-  detail::PairSweep<Drift, Pairs, Finish> s{nblocks, segment, marks, epoch, drift, pairs, finish};
-  const int low_even = segment.first + segment.first % 2;
-  const int top_even = (segment.last - 1) / 2 * 2;
-  if (low_even > top_even) return -1;  // no even block: the neighbours' threads meet here
-  const int dir = role == PairRole::kUpper ? -1 : 1;
-  if (role == PairRole::kAlone) {
-    s.leg(low_even, 1);
-  } else if (towards || top_even - low_even < 2) {
-    s.leg(role == PairRole::kLower ? low_even : top_even, dir);
-  } else {
-    // An odd block with the segment's even blocks either side (else a thread has no start).
-    if (seam <= low_even || seam >= top_even || seam % 2 == 0)
-      seam = low_even + (top_even - low_even) / 4 * 2 + 1;
-    // Outwards from the seam; at the end, from the far end towards the other.
-    if (s.leg(role == PairRole::kLower ? seam - 1 : seam + 1, -dir))
-      s.leg(role == PairRole::kLower ? top_even : low_even, -dir);
-  }
-  s.meetings(team);
-  return towards && s.nmeeting > 0 && role == PairRole::kLower ? s.meeting[s.nmeeting - 1] : -1;
 }
 
 }  // namespace silodem

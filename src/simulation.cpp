@@ -1,7 +1,6 @@
 #include "simulation.hpp"
 
 #include <algorithm>
-#include <cstdlib>
 #include <chrono>
 #include <cmath>
 #include <limits>
@@ -254,11 +253,7 @@ DriftReport Simulation::fused_sweep_team(bool pending, bool drifted, bool ahead,
     const auto [lo, hi] = particles(b0, b1);
     kick_drift_particles(store_, p.dt, g, lines, pending, lo, hi);
   };
-  long swept_work = 0;
-  const auto pairs = [&](int b) {
-    block_pair_forces(store_, list_, p, b, true);
-    swept_work += run_work(list_, {b, b + 1});
-  };
+  const auto pairs = [&](int b) { block_pair_forces(store_, list_, p, b, true); };
   const auto finish = [&](int b0, int b1) {
     // Not a structured binding: clang 14 cannot capture one in the lambda below.
     const std::pair<long, long> range = particles(b0, b1);
@@ -277,24 +272,10 @@ DriftReport Simulation::fused_sweep_team(bool pending, bool drifted, bool ahead,
   };
   // Each thread sweeps its run upwards and downwards in turn, starting where the sweep
   // before ended, on the blocks still in its cache (the same bits either way).
-  static const int toward = std::getenv("SILODEM_TOWARD") ? std::getenv("SILODEM_TOWARD")[0] - '0' : 0;
-  const int nt = omp_get_num_threads();
-  if (toward && nt >= 2) {
-    const bool towards = toward == 2 || sweep_epoch_ % 2 == 0;
-    const int k = t / 2, npairs = (nt + 1) / 2;
-    const PairRole role = t % 2 == 1 ? PairRole::kUpper
-                          : t == nt - 1 ? PairRole::kAlone
-                                        : PairRole::kLower;
-    const BlockRun segment = thread_block_run(list_, k, npairs, pair_shares_);
-    const int met = sweep_pair(nblocks, segment, role, towards, pair_seams_[k], nt, marks_,
-                               sweep_epoch_, drift, pairs, finish);
-    if (towards && role == PairRole::kLower) pair_met_[k] = met;
-  } else {
   sweep_run(nblocks, run, marks_, sweep_epoch_, drift, pairs, finish,
             sweep_epoch_ % 2 == 1 ? SweepDirection::kDown : SweepDirection::kUp);
-  }
   // The sweep's own time, before the closing wait: what this thread's share cost it.
-  balance_.record(t, swept_work, seconds_since(start));
+  balance_.record(t, run_work(list_, run), seconds_since(start));
   return next;
 }
 
@@ -371,18 +352,9 @@ Step Simulation::run_fused(Step max_steps, const std::function<bool()>& between,
     // Never past the last step: the state is whole on return.
     ahead = done + 1 < max_steps && may_drift_ahead(drift, reads);
   };
+  begin_step();
   const bool parallel = parallel_step();
   const std::vector<double>& shares = balance_.shares(parallel ? omp_get_max_threads() : 1);
-  const auto pair_up = [&] {
-    // Each segment's share: its two threads' shares.
-    const std::size_t npairs = (shares.size() + 1) / 2;
-    pair_shares_.assign(npairs, 0.0);
-    for (std::size_t s = 0; s < shares.size(); ++s) pair_shares_[s / 2] += shares[s];
-    pair_seams_.resize(npairs, -1);
-    pair_met_.resize(npairs, -1);
-  };
-  pair_up();
-  begin_step();
   // Thread 0, once the team has met: the next fused step, if there is one.
   const auto begin_next = [&] {
     more = more && next_step_fuses();
@@ -396,8 +368,6 @@ Step Simulation::run_fused(Step max_steps, const std::function<bool()>& between,
         drifted_ahead_ = ahead;
         drifts_ahead_ += ahead ? 1 : 0;
         balance_.update();
-        pair_up();
-        pair_seams_ = pair_met_;
         end_fused_step(drift);
         ++done;
         more = between() && done < max_steps;

@@ -252,11 +252,6 @@ class Simulation {
   bool next_drift_known_ = false;
   DriftReport next_drift_;
   SweepMarks marks_;
-  // The fused sweep's segments of two threads (sweep_pair): their shares of the work, the odd
-  // block where each segment's two threads start the next step sweeping away from each other,
-  // and where they last met (written by the lower thread).
-  std::vector<double> pair_shares_;
-  std::vector<int> pair_seams_, pair_met_;
   long sweep_epoch_ = 0;
   // The fused step's shares of the work per thread, from the threads' measured speeds.
   ThreadBalance balance_;
