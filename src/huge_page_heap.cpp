@@ -7,6 +7,8 @@
 #include <fstream>
 #include <string>
 
+#include "team_cpus.hpp"
+
 namespace silodem {
 
 namespace {
@@ -41,6 +43,9 @@ void reexec_with_huge_page_heap(char** argv) {
   if (len <= 0) return;
   self[len] = '\0';
   if (setenv("GLIBC_TUNABLES", with.c_str(), 1) != 0) return;
+  // With OMP_PROC_BIND, libgomp has bound this thread to the first place: the new image
+  // would inherit that one place and run the whole team on it.
+  unbind_for_exec();
   execv(self, argv);
   // Only on failure (no /proc, say): go on as started, without the tunable in the way.
   if (set)

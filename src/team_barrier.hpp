@@ -4,6 +4,8 @@
 #include <atomic>
 #include <thread>
 
+#include "team_cpus.hpp"
+
 #if defined(__x86_64__) || defined(__i386__)
 #include <immintrin.h>
 #endif
@@ -33,8 +35,8 @@ class TeamBarrier {
   /// threads has more threads than processors, so an oversubscribed team still advances).
   template <class Done>
   static void spin_until(int team_size, Done&& done) {
-    // omp_get_num_procs asks the kernel for the affinity mask on every call: asked once.
-    static const int procs = omp_get_num_procs();
+    // Asked once: omp_get_num_procs asks the kernel for the affinity mask on every call.
+    static const int procs = team_cpus();
     const bool oversubscribed = team_size > procs;
     int spins = 0;
     while (!done()) {

@@ -1,6 +1,7 @@
 // The huge-page heap: a real re-execution of this test binary (fork, then
 // reexec_with_huge_page_heap in the child), which reports the GLIBC_TUNABLES it runs with.
 #include <gtest/gtest.h>
+#include <sched.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -11,6 +12,7 @@
 #include <string>
 
 #include "huge_page_heap.hpp"
+#include "team_cpus.hpp"
 
 namespace silodem {
 namespace {
@@ -28,6 +30,13 @@ TEST(HugePageHeapChild, WritesItsTunables) {
   if (!report) GTEST_SKIP() << "runs only in the re-executed child of HugePageHeap tests";
   const char* t = std::getenv("GLIBC_TUNABLES");
   write_report(report, t ? t : "");
+}
+
+// Runs only in the re-executed child: writes how many CPUs its OpenMP places hold.
+TEST(HugePageHeapChild, WritesItsTeamCpus) {
+  const char* report = std::getenv(kReportEnv);
+  if (!report) GTEST_SKIP() << "runs only in the re-executed child of HugePageHeap tests";
+  write_report(report, std::to_string(team_cpus()));
 }
 
 /// Forks a child with the given GLIBC_TUNABLES and SILODEM_HUGE_PAGES (nullopt: unset) that
@@ -72,6 +81,47 @@ TEST(HugePageHeap, LeavesAChosenTunableAndTheSwitchAlone) {
   // Under valgrind (seen by its preloaded library) the new image would run outside it.
   EXPECT_EQ(child_tunables(std::nullopt, std::nullopt, "/usr/libexec/valgrind/vgpreload_core-amd64-linux.so"),
             kNotReexecuted);
+}
+
+// Runs only in a child started bound (OMP_PROC_BIND in its environment from the start, so
+// libgomp has bound its initial thread): re-executes it into WritesItsTeamCpus.
+TEST(HugePageHeapChild, ReexecutesBound) {
+  if (!std::getenv(kReportEnv) || !std::getenv("OMP_PROC_BIND"))
+    GTEST_SKIP() << "runs only in the bound child of HugePageHeap.KeepsEveryPlaceOfABoundTeam";
+  std::string filter = "--gtest_filter=HugePageHeapChild.WritesItsTeamCpus";
+  char* argv[] = {const_cast<char*>("huge_page_heap_test"), filter.data(), nullptr};
+  reexec_with_huge_page_heap(argv);
+  write_report(std::getenv(kReportEnv), kNotReexecuted);
+}
+
+TEST(HugePageHeap, KeepsEveryPlaceOfABoundTeam) {
+  if (!kernel_offers_huge_pages()) GTEST_SKIP() << "transparent huge pages are off here";
+  // libgomp binds the initial thread to the first place as the program loads; the new image
+  // must still see every place's CPU, or its whole team would run on one.
+  cpu_set_t set;
+  CPU_ZERO(&set);
+  ASSERT_EQ(sched_getaffinity(0, sizeof set, &set), 0);
+  const std::string report = ::testing::TempDir() + "huge_page_team_cpus.txt";
+  std::remove(report.c_str());
+  const pid_t pid = fork();
+  if (pid == 0) {
+    setenv(kReportEnv, report.c_str(), 1);
+    setenv("OMP_PROC_BIND", "true", 1);
+    setenv("OMP_PLACES", "threads", 1);
+    unsetenv("GLIBC_TUNABLES");
+    unsetenv(kHugePagesEnv);
+    std::string filter = "--gtest_filter=HugePageHeapChild.ReexecutesBound";
+    char* argv[] = {const_cast<char*>("huge_page_heap_test"), filter.data(), nullptr};
+    execv("/proc/self/exe", argv);
+    _exit(127);
+  }
+  int status = 0;
+  waitpid(pid, &status, 0);
+  EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << "child status " << status;
+  std::ifstream in(report);
+  std::string cpus;
+  in >> cpus;
+  EXPECT_EQ(cpus, std::to_string(CPU_COUNT(&set)));
 }
 
 }  // namespace
