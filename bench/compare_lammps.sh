@@ -2,7 +2,7 @@
 # Times silodem and LAMMPS on the shared reference scene in the same invocation, alternating
 # them, and prints ns per particle-step of each and their ratio.
 #   bench/compare_lammps.sh [--steps N] [--repeats R] [--threads "1 2"] [--build DIR] [--data FILE]
-#                           [--cpus "0 1"] [--lammps-heap huge|plain] [--ceiling]
+#                           [--cpus "0 1"] [--lammps-heap huge|plain] [--ceiling] [--interleaved]
 # --data: another settled state with the reference orifice layout (small 4 d orifice at x = 25,
 # large 8 d at x = 65), e.g. a paper-scale run's initial.data; its box gives the wall distance.
 # --cpus: also run the one-process pair (LAMMPS np=1 and silodem on 1 thread) pinned to each
@@ -15,6 +15,10 @@
 # of CPUs 0 and 1, and prints how much more the two do together than the lone 1-thread run:
 # the 2-thread speed-up the machine gives two streams that share nothing (its cores slow each
 # other through the host, shared caches and clocks), against which threads=1/threads=2 reads.
+# --interleaved: each repeat also runs silodem once in chunks of 1000 steps on 1 thread and on
+# the largest thread count in turn (silodem_reference_bench --alternate-threads), and prints
+# the median speed-up of a team's chunk over the 1-thread chunks either side: the same ratio
+# as threads=1/threads=N with the host's drift between two runs taken out.
 # Installs Debian's lammps if `lmp` is missing. LAMMPS runs on 1 MPI rank (and on as many ranks
 # as the largest thread count, for reference).
 set -euo pipefail
@@ -28,6 +32,7 @@ data="$root/tests/data/settled_w40_mu0.1.data"
 cpus=""
 lammps_heap=huge
 ceiling=0
+interleaved=0
 while [ $# -gt 0 ]; do
   case "$1" in
     --steps) steps="$2"; shift 2 ;;
@@ -37,6 +42,7 @@ while [ $# -gt 0 ]; do
     --data) data="$2"; shift 2 ;;
     --cpus) cpus="$2"; shift 2 ;;
     --ceiling) ceiling=1; shift ;;
+    --interleaved) interleaved=1; shift ;;
     --lammps-heap)
       case "$2" in
         huge|plain) lammps_heap="$2"; shift 2 ;;
@@ -150,6 +156,14 @@ for r in $(seq 1 "$repeats"); do
     keep_ratio "np1/s$t" "$l1_now" "$s"
     keep_ratio "s1/s$t" "$s1_now" "$s"
   done
+  team=$(printf '%s\n' $threads | tail -1)
+  if [ "$interleaved" -eq 1 ] && [ "$team" -gt 1 ]; then
+    OMP_NUM_THREADS=$team "$bin" --steps $((2 * steps)) --chunk 1000 --alternate-threads "$team" --data "$data" >"$work/a.out"
+    line=$(grep '^alternating' "$work/a.out")
+    up=$(measured "silodem --alternate-threads $team" "$(echo "$line" | sed -n 's/.* speedup_median=\([0-9.]*\).*/\1/p')")
+    echo "repeat $r: interleaved chunks, threads=1/threads=$team $up (quartiles $(echo "$line" | sed -n 's/.* speedup_q1=\([0-9.]*\) speedup_q3=\([0-9.]*\).*/\1-\2/p'))"
+    ratios[interleaved]="${ratios[interleaved]:-} $up"
+  fi
   if [ "$ceiling" -eq 1 ]; then
     pair=$(silodem_two_at_once)
     read -r c0 c1 <<<"$pair"
@@ -174,6 +188,10 @@ for t in $threads; do
   echo "    median of the repeats' lammps(np=1)/silodem(threads=$t): $(median ${ratios[np1/s$t]})x;" \
     "silodem threads=1/threads=$t: $(median ${ratios[s1/s$t]})x"
 done
+if [ "$interleaved" -eq 1 ] && [ -n "${ratios[interleaved]:-}" ]; then
+  # shellcheck disable=SC2086
+  echo "  median of the repeats' interleaved threads=1/threads=$team: $(median ${ratios[interleaved]})x"
+fi
 if [ "$ceiling" -eq 1 ]; then
   # shellcheck disable=SC2086
   echo "  median of the repeats' two 1-thread processes at once over one alone (the machine's ceiling for threads=1/threads=2): $(median ${ratios[ceiling]})x"
