@@ -12,13 +12,13 @@
 # glibc.malloc.hugetlb=1, src/huge_page_heap.hpp); LAMMPS gets the same heap (huge, the
 # default) or runs as Debian ships it (plain).
 # --ceiling: each repeat also runs two 1-thread silodem processes at once, one pinned to each
-# of CPUs 0 and 1, and prints how much more the two do together than the lone 1-thread run:
-# the 2-thread speed-up the machine gives two streams that share nothing (its cores slow each
-# other through the host, shared caches and clocks), against which threads=1/threads=2 reads.
-# --interleaved: each repeat also runs silodem once in chunks of 1000 steps on 1 thread and on
-# the largest thread count in turn (silodem_reference_bench --alternate-threads), and prints
-# the median speed-up of a team's chunk over the 1-thread chunks either side: the same ratio
-# as threads=1/threads=N with the host's drift between two runs taken out.
+# of CPUs 0 and 1, and prints how much more the two do together than one alone (the mean of
+# the repeat's 1-thread run before them and another right after): the 2-thread speed-up the
+# machine gives two streams that share nothing, against which threads=1/threads=2 reads.
+# --interleaved: each repeat also runs silodem_param_ab with 1 thread against the largest
+# thread count, two simulations of the scene in one process advanced in turn, 1000 steps at a
+# time, and prints the median of the rounds' speed-ups: the ratio threads=1/threads=N with
+# the host's drift between two runs taken out.
 # Installs Debian's lammps if `lmp` is missing. LAMMPS runs on 1 MPI rank (and on as many ranks
 # as the largest thread count, for reference).
 set -euo pipefail
@@ -158,18 +158,21 @@ for r in $(seq 1 "$repeats"); do
   done
   team=$(printf '%s\n' $threads | tail -1)
   if [ "$interleaved" -eq 1 ] && [ "$team" -gt 1 ]; then
-    OMP_NUM_THREADS=$team "$bin" --steps $((2 * steps)) --chunk 1000 --alternate-threads "$team" --data "$data" >"$work/a.out"
-    line=$(grep '^alternating' "$work/a.out")
-    up=$(measured "silodem --alternate-threads $team" "$(echo "$line" | sed -n 's/.* speedup_median=\([0-9.]*\).*/\1/p')")
-    echo "repeat $r: interleaved chunks, threads=1/threads=$team $up (quartiles $(echo "$line" | sed -n 's/.* speedup_q1=\([0-9.]*\) speedup_q3=\([0-9.]*\).*/\1-\2/p'))"
+    "$build/bench/silodem_param_ab" --a "threads=1,data=$data" --b "threads=$team,data=$data" \
+      --rounds $(((steps + 999) / 1000)) --chunk 1000 >"$work/a.out"
+    # The rounds' time ratios B/A, inverted: speed-ups, the quartiles swapped.
+    read -r med q1 q3 <<<"$(sed -n 's/^B\/A median \([0-9.]*\) (quartiles \([0-9.]*\) \([0-9.]*\)).*/\1 \2 \3/p' "$work/a.out")"
+    up=$(measured "silodem_param_ab threads=1 against threads=$team" "$(awk -v m="${med:-}" 'BEGIN{if (m > 0) printf "%.3f", 1 / m}')")
+    echo "repeat $r: interleaved in one process, threads=1/threads=$team $up (quartiles $(awk -v a="$q3" -v b="$q1" 'BEGIN{printf "%.3f-%.3f", 1 / a, 1 / b}'))"
     ratios[interleaved]="${ratios[interleaved]:-} $up"
   fi
   if [ "$ceiling" -eq 1 ]; then
     pair=$(silodem_two_at_once)
     read -r c0 c1 <<<"$pair"
-    # Together they do 1/c0 + 1/c1 particle-steps per ns: that over the lone run's 1/s1.
-    both=$(awk -v a="$c0" -v b="$c1" -v s="$s1_now" 'BEGIN{printf "%.2f", s * (1 / a + 1 / b)}')
-    echo "repeat $r: two 1-thread silodem at once, CPU 0 ${c0} and CPU 1 ${c1} ns/particle-step: together ${both}x the lone 1-thread run"
+    after=$(measured "silodem threads=1 after the two at once" "$(silodem_ns 1)")
+    # Together they do 1/c0 + 1/c1 particle-steps per ns: that over one alone's.
+    both=$(awk -v a="$c0" -v b="$c1" -v s="$s1_now" -v t="$after" 'BEGIN{printf "%.2f", 0.5 * (s + t) * (1 / a + 1 / b)}')
+    echo "repeat $r: two 1-thread silodem at once, CPU 0 ${c0} and CPU 1 ${c1} ns/particle-step (one alone: ${s1_now} before, ${after} after): together ${both}x one alone"
     ratios[ceiling]="${ratios[ceiling]:-} $both"
   fi
   for c in $cpus; do

@@ -14,7 +14,6 @@
 #include <string>
 #include <vector>
 
-#include "alternating_teams.hpp"
 #include "bench_scene.hpp"
 #include "huge_page_heap.hpp"
 #include "state_hash.hpp"
@@ -156,18 +155,7 @@ int main(int argc, char** argv) {
   app.add_option("--sweep-log", sweep_log,
                  "CSV file for every multi-thread fused step: its direction and each thread's "
                  "share of the work and sweep time (us); empty on one thread");
-  int alternate = 0;
-  app.add_option("--alternate-threads", alternate,
-                 "time chunks of --chunk steps on 1 thread and on this many in turn, in this one "
-                 "process, and print each team's ns per particle-step and the median of the "
-                 "ratios of neighbouring chunks (the host's speed drifts within seconds; "
-                 "neighbouring chunks share its state). 0: one team, OMP_NUM_THREADS")
-      ->check(CLI::NonNegativeNumber);
   CLI11_PARSE(app, argc, argv);
-  if (alternate == 1) {
-    std::fprintf(stderr, "--alternate-threads 1: give 0 (off) or a team of 2 or more threads\n");
-    return 2;
-  }
   std::FILE* sweeps = nullptr;
   if (!sweep_log.empty() && !(sweeps = std::fopen(sweep_log.c_str(), "w"))) {
     std::fprintf(stderr, "--sweep-log: cannot write '%s'\n", sweep_log.c_str());
@@ -210,12 +198,7 @@ int main(int argc, char** argv) {
   };
   // Nothing reads the state between steps (the churn counter does): each step's finish
   // applies the next one's kick-drift ahead, as in a run with no observer due.
-  const Simulation::StateReads reads = [&](Step) { return churn; };
-  bench::AlternatingTeams teams(alternate);
-  if (alternate > 0)
-    teams.run(sim, steps, chunk, between, reads);
-  else
-    sim.advance(steps, between, reads);
+  sim.advance(steps, between, [&](Step) { return churn; });
   const auto t1 = std::chrono::steady_clock::now();
   const double sec = std::chrono::duration<double>(t1 - t0).count();
   const double cpu = cpu_seconds() - c0;
@@ -228,7 +211,7 @@ int main(int argc, char** argv) {
       "max_rss_bytes_per_particle=%.1f rebuilds=%lld rebuild_us_each_after_setup=%.1f refilters=%lld "
       "refilter_us_each=%.1f fused_steps=%lld "
       "drifts_ahead=%lld pairs=%zu near_pairs=%zu hash=%s\n",
-      floor.c_str(), mu, alternate > 0 ? 0 : omp_get_max_threads(), n, steps, sec,
+      floor.c_str(), mu, omp_get_max_threads(), n, steps, sec,
       sec * 1e9 / (n * static_cast<double>(steps)),
       best_chunk * 1e9 / (n * static_cast<double>(chunk)), static_cast<double>(steps) / sec,
       cpu * 1e9 / (n * static_cast<double>(steps)), bytes_per_particle(sim),
@@ -254,7 +237,6 @@ int main(int argc, char** argv) {
     std::printf(" sweep_spread_us=%.2f spread_over_longest=%.3f\n", st.mean_spread() * 1e6,
                 st.mean_longest() > 0.0 ? st.mean_spread() / st.mean_longest() : 0.0);
   }
-  if (alternate > 0) teams.print(n);
   if (churn) touch_churn.print();
   if (sweeps && std::fclose(sweeps) != 0) {
     std::fprintf(stderr, "--sweep-log: writing '%s' failed\n", sweep_log.c_str());

@@ -275,7 +275,7 @@ DriftReport Simulation::fused_sweep_team(bool pending, bool drifted, bool ahead,
   sweep_run(nblocks, run, marks_, sweep_epoch_, drift, pairs, finish,
             sweep_epoch_ % 2 == 1 ? SweepDirection::kDown : SweepDirection::kUp);
   // The sweep's own time, before the closing wait: what this thread's share cost it.
-  if (omp_get_num_threads() > 1) balance_.record(t, run_work(list_, run), seconds_since(start));
+  balance_.record(t, run_work(list_, run), seconds_since(start));
   return next;
 }
 
@@ -367,7 +367,7 @@ Step Simulation::run_fused(Step max_steps, const std::function<bool()>& between,
         next_drift_ = next;
         drifted_ahead_ = ahead;
         drifts_ahead_ += ahead ? 1 : 0;
-        if (parallel) balance_.update();
+        balance_.update();
         end_fused_step(drift);
         ++done;
         more = between() && done < max_steps;

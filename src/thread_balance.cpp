@@ -17,9 +17,6 @@ constexpr double kMaxSkew = 1.5;
 }  // namespace
 
 const std::vector<double>& ThreadBalance::shares(int nt) {
-  // One thread has nothing to balance: a team's speeds outlast a stretch on one thread.
-  static const std::vector<double> alone{1.0};
-  if (nt <= 1) return alone;
   if (static_cast<int>(shares_.size()) != nt) {
     speed_.assign(nt, 0.0);
     shares_.assign(nt, 1.0 / nt);

@@ -12,9 +12,7 @@ namespace silodem {
 /// result, so neither do the shares: they move only where the time goes.
 class ThreadBalance {
  public:
-  /// Fractions of the work for a team of nt (equal until measured; they sum to 1). A team of
-  /// another size of more than one thread starts again from equal shares; one thread ({1})
-  /// leaves the last team's speeds as they are.
+  /// Fractions of the work for a team of nt (equal until measured; they sum to 1).
   const std::vector<double>& shares(int nt);
   /// The shares as last computed (empty before the first parallel sweep).
   const std::vector<double>& current() const { return shares_; }

@@ -65,22 +65,5 @@ TEST(ThreadBalance, TimesOnlyStepsInWhichEveryThreadSwept) {
   EXPECT_EQ(balance.last_shares(), (std::vector<double>{0.5, 0.5}));
 }
 
-TEST(ThreadBalance, AStretchOnOneThreadKeepsTheTeamsShares) {
-  ThreadBalance balance;
-  balance.shares(2);
-  // Thread 1 sweeps twice as fast: it is given 2/3 of the work.
-  balance.record(0, 100, 2.0);
-  balance.record(1, 100, 1.0);
-  balance.update();
-  const std::vector<double> learned = balance.current();
-  ASSERT_NEAR(learned[1], 2.0 / 3.0, 1e-12);  // the first measurement is taken as it is
-  // One thread: nothing to share, and the team's speeds stay as they were.
-  EXPECT_EQ(balance.shares(1), (std::vector<double>{1.0}));
-  EXPECT_EQ(balance.shares(2), learned);
-  EXPECT_EQ(balance.timing().steps(), 1);
-  // A team of another size starts again from even shares.
-  EXPECT_EQ(balance.shares(3), (std::vector<double>(3, 1.0 / 3.0)));
-}
-
 }  // namespace
 }  // namespace silodem
