@@ -12,6 +12,7 @@
 #include <string>
 
 #include "huge_page_heap.hpp"
+#include "reexec_child.hpp"
 #include "team_cpus.hpp"
 
 namespace silodem {
@@ -103,21 +104,13 @@ TEST(HugePageHeap, KeepsEveryPlaceOfABoundTeam) {
   ASSERT_EQ(sched_getaffinity(0, sizeof set, &set), 0);
   const std::string report = ::testing::TempDir() + "huge_page_team_cpus.txt";
   std::remove(report.c_str());
-  const pid_t pid = fork();
-  if (pid == 0) {
+  test::run_in_reexecuted_child("HugePageHeapChild.ReexecutesBound", [&] {
     setenv(kReportEnv, report.c_str(), 1);
     setenv("OMP_PROC_BIND", "true", 1);
     setenv("OMP_PLACES", "threads", 1);
     unsetenv("GLIBC_TUNABLES");
     unsetenv(kHugePagesEnv);
-    std::string filter = "--gtest_filter=HugePageHeapChild.ReexecutesBound";
-    char* argv[] = {const_cast<char*>("huge_page_heap_test"), filter.data(), nullptr};
-    execv("/proc/self/exe", argv);
-    _exit(127);
-  }
-  int status = 0;
-  waitpid(pid, &status, 0);
-  EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << "child status " << status;
+  });
   std::ifstream in(report);
   std::string cpus;
   in >> cpus;

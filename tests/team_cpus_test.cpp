@@ -1,16 +1,15 @@
-// team_cpus under real OpenMP binding: the test binary re-executes itself (fork, execv of
-// /proc/self/exe) with OMP_PROC_BIND and OMP_PLACES set, so that libgomp binds the child's
+// team_cpus under real OpenMP binding: the test binary re-executes itself
+// (reexec_child.hpp) with OMP_PROC_BIND and OMP_PLACES set, so that libgomp binds the child's
 // threads as it would a user's, and the child reports what a bound worker thread counts.
 #include <gtest/gtest.h>
 #include <omp.h>
 #include <sched.h>
-#include <sys/wait.h>
-#include <unistd.h>
 
 #include <cstdlib>
 #include <fstream>
 #include <string>
 
+#include "reexec_child.hpp"
 #include "team_cpus.hpp"
 
 namespace silodem {
@@ -37,19 +36,11 @@ TEST(TeamCpusChild, ReportsFromABoundWorker) {
 int child_count(const char* bind, const char* places) {
   const std::string report = ::testing::TempDir() + "team_cpus_report.txt";
   std::remove(report.c_str());
-  const pid_t pid = fork();
-  if (pid == 0) {
+  test::run_in_reexecuted_child("TeamCpusChild.ReportsFromABoundWorker", [&] {
     setenv(kReportEnv, report.c_str(), 1);
     setenv("OMP_PROC_BIND", bind, 1);
     places ? setenv("OMP_PLACES", places, 1) : unsetenv("OMP_PLACES");
-    std::string filter = "--gtest_filter=TeamCpusChild.ReportsFromABoundWorker";
-    char* argv[] = {const_cast<char*>("team_cpus_test"), filter.data(), nullptr};
-    execv("/proc/self/exe", argv);
-    _exit(127);
-  }
-  int status = 0;
-  waitpid(pid, &status, 0);
-  EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << "child status " << status;
+  });
   int n = -1;
   std::ifstream(report) >> n;
   return n;
