@@ -3,7 +3,8 @@
 // so that both see the same machine state; this VM's speed drifts by a quarter within
 // minutes, which separate processes cannot share. Prints the median and quartiles of the
 // per-round time ratios B/A and each side's ns per particle-step, per list entry and per
-// contact.
+// contact. Sides that differ only in threads share one simulation instead, which the two
+// take turns advancing (the same bits whatever the team).
 //
 //   silodem_param_ab --a "skin=0.2" --b "skin=0.1,block_w=4" [--rounds 40] [--chunk 500]
 //
@@ -29,6 +30,12 @@ struct Side {
   double skin = 0.2, mu = 0.1, x_max = 0.0, near_skin = silodem::NeighborParams{}.near_skin;
   int block_w = 2, threads = 0;  // threads 0: OMP_NUM_THREADS
   std::string floor = "particles", data = silodem::bench::reference_data();
+
+  /// The same simulation, whatever the threads (the bits do not depend on them).
+  bool same_scene(const Side& o) const {
+    return skin == o.skin && mu == o.mu && x_max == o.x_max && near_skin == o.near_skin &&
+           block_w == o.block_w && floor == o.floor && data == o.data;
+  }
 };
 
 double number(const std::string& name, const std::string& key, const std::string& v) {
@@ -107,7 +114,7 @@ int main(int argc, char** argv) {
   std::vector<std::optional<Simulation>> sim(2);
   try {
     side = {parse_side("a", a_spec), parse_side("b", b_spec)};
-    for (int k = 0; k < 2; ++k) {
+    for (int k = 0; k < (side[0].same_scene(side[1]) ? 1 : 2); ++k) {
       const Side& s = side[k];
       sim[k].emplace(bench::tiled_reference(1, s.block_w, 0, s.skin, s.floor == "analytic", s.mu,
                                             s.data, s.x_max, s.near_skin));
@@ -118,7 +125,11 @@ int main(int argc, char** argv) {
   }
   const int default_threads = omp_get_max_threads();
   const auto threads = [&](int k) { return side[k].threads ? side[k].threads : default_threads; };
-  for (int k = 0; k < 2; ++k) {
+  // Sides that differ only in threads take turns on one simulation: the same state, data and
+  // caches (two copies would each evict the other between rounds, and the two-thread side
+  // suffered less from that on the paper's silo: bench/RESULTS.md 2026-12-25).
+  const auto of = [&](int k) -> Simulation& { return sim[1] ? *sim[k] : *sim[0]; };
+  for (int k = 0; k < (sim[1] ? 2 : 1); ++k) {
     omp_set_num_threads(threads(k));
     sim[k]->setup();
   }
@@ -130,7 +141,9 @@ int main(int argc, char** argv) {
       const int k = v ^ (r & 1);
       omp_set_num_threads(threads(k));
       const auto t0 = std::chrono::steady_clock::now();
-      sim[k]->advance(chunk, [] { return true; });
+      // Nothing reads the state between steps, as in the reference benchmark: each step's
+      // finish applies the next one's kick-drift ahead.
+      of(k).advance(chunk, [] { return true; }, [](Step) { return false; });
       t[k] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       total[k] += t[k];
     }
@@ -140,7 +153,7 @@ int main(int argc, char** argv) {
   std::printf("B/A median %.4f (quartiles %.4f %.4f) over %d rounds of %d steps\n",
               median(ratio, 0.5), median(ratio, 0.25), median(ratio, 0.75), rounds, chunk);
   for (int k = 0; k < 2; ++k) {
-    const Simulation& s = *sim[k];
+    const Simulation& s = of(k);
     const double n = static_cast<double>(s.store().size());
     const NeighborList& list = s.list();
     const double pairs = static_cast<double>(list.num_pairs());
