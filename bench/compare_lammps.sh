@@ -16,8 +16,8 @@
 # the repeat's 1-thread run before them and another right after): the 2-thread speed-up the
 # machine gives two streams that share nothing, against which threads=1/threads=2 reads.
 # --interleaved: each repeat also runs silodem_param_ab with 1 thread against the largest
-# thread count, two simulations of the scene in one process advanced in turn, 1000 steps at a
-# time, and prints the median of the rounds' speed-ups: the ratio threads=1/threads=N with
+# thread count, one simulation of the scene advanced 1000 steps at a time by either team in
+# turn, and prints the median of the rounds' speed-ups: the ratio threads=1/threads=N with
 # the host's drift between two runs taken out.
 # Installs Debian's lammps if `lmp` is missing. LAMMPS runs on 1 MPI rank (and on as many ranks
 # as the largest thread count, for reference).
