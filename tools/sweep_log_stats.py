@@ -10,7 +10,8 @@ orders, block_sweep.hpp). Last, the longer sweep's mean per step, as the threads
 (every step) and as it would be if they met only every w steps (the larger of the threads'
 sums over w steps, per step; the sweeps' times as logged): what steps that waited for each
 other less often could gain, at most; and how much of the imbalance the steps above 10 and
-50 us of it hold, and how often the block where the runs meet moved.
+50 us of it hold, how often the block where the runs meet moved, and the longer sweep of the
+steps after a move against the others (a move hands a block's lines to the other core).
 
     tools/sweep_log_stats.py F.csv
 """
@@ -59,6 +60,13 @@ def main():
         fb = d["first_block_1"]
         print(f"runs' meeting block moved {1000 * np.count_nonzero(fb[1:] != fb[:-1]) / d.size:.1f}"
               " times per 1000 steps")
+        # A move hands a block's lines to the other core: what the step after one costs.
+        moved = np.concatenate(([False], fb[1:] != fb[:-1]))
+        longer = np.maximum(d["sweep_us_0"], d["sweep_us_1"])
+        if moved.any() and (~moved).any():
+            print(f"longer sweep of a step after the meeting block moved {longer[moved].mean():.2f} us "
+                  f"(median {np.median(longer[moved]):.2f}), after it stayed "
+                  f"{longer[~moved].mean():.2f} (median {np.median(longer[~moved]):.2f})")
     t0, t1 = d["sweep_us_0"], d["sweep_us_1"]
     longest = max(t0.mean(), t1.mean())
     parts = [f"every step {np.maximum(t0, t1).mean():.2f} us"]
