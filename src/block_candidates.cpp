@@ -24,7 +24,7 @@ void append_cell(const CellSort& cells, const ParticleStore& s, Index q0, Index 
     buf.x[n] = s.x[j];
     buf.y[n] = s.y[j];
     buf.radius[n] = s.radius[j];
-    buf.frozen[n] = s.frozen[j];
+    buf.frozen[n] = s.frozen[j] != 0 ? 1 : 0;  // 0 or 1: the scalar test ands the flags
   }
 }
 
