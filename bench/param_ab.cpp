@@ -23,6 +23,7 @@
 #include <vector>
 
 #include "bench_scene.hpp"
+#include "wall_clock.hpp"
 
 namespace {
 
@@ -144,7 +145,7 @@ int main(int argc, char** argv) {
       // Nothing reads the state between steps, as in the reference benchmark: each step's
       // finish applies the next one's kick-drift ahead.
       of(k).advance(chunk, [] { return true; }, [](Step) { return false; });
-      t[k] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      t[k] = seconds_since(t0);
       total[k] += t[k];
     }
     ratio.push_back(t[1] / t[0]);

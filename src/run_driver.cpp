@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <chrono>
 
+#include "wall_clock.hpp"
+
 namespace silodem {
 
 RunSummary RunDriver::run(Step end_step, const std::atomic<bool>* stop) {
@@ -43,7 +45,7 @@ RunSummary RunDriver::run(Step end_step, const std::atomic<bool>* stop) {
   }
   for (auto& o : observers_) o->on_end(sim_);
   r.last_step = sim_.step_count();
-  r.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  r.wall_seconds = seconds_since(t0);
   return r;
 }
 

@@ -17,6 +17,7 @@
 #include "team_gather.hpp"
 #include "team_loop.hpp"
 #include "thread_blocks.hpp"
+#include "wall_clock.hpp"
 
 namespace silodem {
 
@@ -26,10 +27,6 @@ double max_radius(const ParticleStore& s) {
   double r = 0.0;
   for (double v : s.radius) r = std::max(r, v);
   return r;
-}
-
-double seconds_since(std::chrono::steady_clock::time_point t0) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
 }  // namespace
