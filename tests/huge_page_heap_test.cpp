@@ -1,7 +1,6 @@
 // The huge-page heap: a real re-execution of this test binary (fork, then
 // reexec_with_huge_page_heap in the child), which reports the GLIBC_TUNABLES it runs with.
 #include <gtest/gtest.h>
-#include <sched.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -99,9 +98,6 @@ TEST(HugePageHeap, KeepsEveryPlaceOfABoundTeam) {
   if (!kernel_offers_huge_pages()) GTEST_SKIP() << "transparent huge pages are off here";
   // libgomp binds the initial thread to the first place as the program loads; the new image
   // must still see every place's CPU, or its whole team would run on one.
-  cpu_set_t set;
-  CPU_ZERO(&set);
-  ASSERT_EQ(sched_getaffinity(0, sizeof set, &set), 0);
   const std::string report = ::testing::TempDir() + "huge_page_team_cpus.txt";
   std::remove(report.c_str());
   test::run_in_reexecuted_child("HugePageHeapChild.ReexecutesBound", [&] {
@@ -114,7 +110,7 @@ TEST(HugePageHeap, KeepsEveryPlaceOfABoundTeam) {
   std::ifstream in(report);
   std::string cpus;
   in >> cpus;
-  EXPECT_EQ(cpus, std::to_string(CPU_COUNT(&set)));
+  EXPECT_EQ(cpus, std::to_string(test::process_cpus()));
 }
 
 }  // namespace

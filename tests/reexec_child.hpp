@@ -3,6 +3,7 @@
 // whose libraries start from the environment the parent sets: libgomp reads OMP_* only as it
 // loads, and binds the initial thread then.
 #include <gtest/gtest.h>
+#include <sched.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -26,6 +27,14 @@ inline void run_in_reexecuted_child(const std::string& name,
   int status = 0;
   waitpid(pid, &status, 0);
   EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << name << ": child status " << status;
+}
+
+/// The CPUs this (unbound) test process may run on, which a child's count is checked against.
+inline int process_cpus() {
+  cpu_set_t set;
+  CPU_ZERO(&set);
+  if (sched_getaffinity(0, sizeof set, &set) != 0) return -1;
+  return CPU_COUNT(&set);
 }
 
 }  // namespace silodem::test

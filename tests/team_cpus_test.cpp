@@ -46,23 +46,15 @@ int child_count(const char* bind, const char* places) {
   return n;
 }
 
-/// The CPUs this (unbound) test process may run on.
-int process_cpus() {
-  cpu_set_t set;
-  CPU_ZERO(&set);
-  if (sched_getaffinity(0, sizeof set, &set) != 0) return -1;
-  return CPU_COUNT(&set);
-}
-
 TEST(TeamCpus, CountsEveryPlaceOfABoundTeam) {
   // Places of one CPU each over the whole mask: a bound worker sees one CPU of its own, but
   // the team can run on all of them (a team of two on two CPUs is not oversubscribed).
-  EXPECT_EQ(child_count("true", "threads"), process_cpus());
-  EXPECT_EQ(child_count("close", "cores"), process_cpus());
+  EXPECT_EQ(child_count("true", "threads"), test::process_cpus());
+  EXPECT_EQ(child_count("close", "cores"), test::process_cpus());
 }
 
 TEST(TeamCpus, CountsTheMaskOfAnUnboundTeam) {
-  EXPECT_EQ(child_count("false", nullptr), process_cpus());
+  EXPECT_EQ(child_count("false", nullptr), test::process_cpus());
 }
 
 TEST(TeamCpus, OnePlaceIsOneCpu) {
@@ -72,7 +64,10 @@ TEST(TeamCpus, OnePlaceIsOneCpu) {
   ASSERT_EQ(sched_getaffinity(0, sizeof set, &set), 0);
   int first = 0;
   while (!CPU_ISSET(first, &set)) ++first;
-  const std::string place = "{" + std::to_string(first) + "}";
+  // Appended, not "{" + ...: g++ 12 warns (-Wrestrict) about the operator+ of a literal.
+  std::string place = "{";
+  place += std::to_string(first);
+  place += '}';
   EXPECT_EQ(child_count("true", place.c_str()), 1);
 }
 
