@@ -56,20 +56,20 @@ def main():
               f"{d['share_0'][sel].mean():>7.3f} {diff.mean():>11.2f} "
               f"{np.median(np.abs(diff)):>8.2f} {np.percentile(np.abs(diff), 90):>8.2f} "
               f"{lag1(diff):>6.2f}")
+    t0, t1 = d["sweep_us_0"], d["sweep_us_1"]
+    longer = np.maximum(t0, t1)
     if "first_block_1" in d.dtype.names and d.size > 1:
         fb = d["first_block_1"]
-        print(f"runs' meeting block moved {1000 * np.count_nonzero(fb[1:] != fb[:-1]) / d.size:.1f}"
+        moved = np.concatenate(([False], fb[1:] != fb[:-1]))
+        print(f"runs' meeting block moved {1000 * np.count_nonzero(moved) / d.size:.1f}"
               " times per 1000 steps")
         # A move hands a block's lines to the other core: what the step after one costs.
-        moved = np.concatenate(([False], fb[1:] != fb[:-1]))
-        longer = np.maximum(d["sweep_us_0"], d["sweep_us_1"])
         if moved.any() and (~moved).any():
             print(f"longer sweep of a step after the meeting block moved {longer[moved].mean():.2f} us "
                   f"(median {np.median(longer[moved]):.2f}), after it stayed "
                   f"{longer[~moved].mean():.2f} (median {np.median(longer[~moved]):.2f})")
-    t0, t1 = d["sweep_us_0"], d["sweep_us_1"]
     longest = max(t0.mean(), t1.mean())
-    parts = [f"every step {np.maximum(t0, t1).mean():.2f} us"]
+    parts = [f"every step {longer.mean():.2f} us"]
     for w in (2, 4, 16):
         n = t0.size // w * w
         if n == 0:
