@@ -129,7 +129,7 @@ void check_shapes(const std::string& path, const CheckpointData& d) {
 
 /// Throws unless the ids are nonnegative and distinct (the id -> index map needs both).
 void check_ids(const std::string& path, const ParticleStore& s) {
-  std::vector<ParticleId> ids = s.id;
+  std::vector<ParticleId> ids(s.id.begin(), s.id.end());
   std::sort(ids.begin(), ids.end());
   if (!ids.empty() && ids.front() < 0)
     refuse(path, fmt::format("negative particle id {}", ids.front()));
@@ -431,7 +431,9 @@ class Reader {
     if (count < 0) fail(fmt::format("attribute /particles/count is negative ({})", count));
     for_each_store_array(s, [&](const char* name, auto& a) {
       using T = typename std::remove_reference_t<decltype(a)>::value_type;
-      a = dataset<T>(g.get(), name, fmt::format("/particles/{}", name), count);
+      // Into the store's own arrays (each keeps its placement, staggered_allocator.hpp).
+      const std::vector<T> v = dataset<T>(g.get(), name, fmt::format("/particles/{}", name), count);
+      a.assign(v.begin(), v.end());
     });
   }
 

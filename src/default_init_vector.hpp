@@ -5,6 +5,8 @@
 #include <utility>
 #include <vector>
 
+#include "staggered_allocator.hpp"
+
 namespace silodem {
 
 /// An allocator whose construct() without arguments default-initialises: a vector of numbers
@@ -34,5 +36,9 @@ class DefaultInitAllocator : public Base {
 /// A std::vector whose resize() does not write the elements it adds.
 template <class T>
 using DefaultInitVector = std::vector<T, DefaultInitAllocator<T>>;
+
+/// The same, placed by StaggeredAllocator (arrays read and written together by one loop).
+template <class T>
+using StaggeredDefaultInitVector = std::vector<T, DefaultInitAllocator<T, StaggeredAllocator<T>>>;
 
 }  // namespace silodem

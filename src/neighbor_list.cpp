@@ -1,11 +1,29 @@
 #include "neighbor_list.hpp"
 
 #include <algorithm>
+#include <type_traits>
 
 #include "avx512_lanes.hpp"
 #include "block_candidates.hpp"
 
 namespace silodem {
+
+NeighborList::NeighborList() {
+  int slot = 0;
+  constexpr int kEntryArrays = 7;
+  const auto place = [&slot](auto& a) {
+    using Array = std::remove_reference_t<decltype(a)>;
+    a = Array(typename Array::allocator_type(slot++, kEntryArrays));
+  };
+  place(partner);
+  place(pair_owner);
+  place(meff);
+  place(radius_j);
+  place(hist_x);
+  place(hist_y);
+  place(source);
+}
+
 
 namespace {
 

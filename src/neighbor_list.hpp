@@ -24,18 +24,22 @@ inline bool closer_than(double dx, double dy, double cut) {
 /// The history (hist_x, hist_y) of a row-i entry is s seen from i (n points from j to i).
 class NeighborList {
  public:
+  /// The per-entry arrays in their own slots of one StaggeredAllocator family: the pair pass
+  /// reads and writes them entry by entry together.
+  NeighborList();
+
   std::vector<Index> owner;       // storage index of the particle of each row
   std::vector<Index> row_begin;   // entries of row p are [row_begin[p], row_begin[p + 1])
   // The per-entry arrays grow without being zeroed: every entry is written before it is read
   // (the near list holds room for every candidate and fills it at each filter).
-  DefaultInitVector<Index> partner;     // storage index of j
-  DefaultInitVector<Index> pair_owner;  // storage index of i (the row's owner), per entry
-  DefaultInitVector<double> meff;       // LAMMPS effective mass of the pair (constant per pair)
+  StaggeredDefaultInitVector<Index> partner;     // storage index of j
+  StaggeredDefaultInitVector<Index> pair_owner;  // storage index of i (the row's owner), per entry
+  StaggeredDefaultInitVector<double> meff;       // LAMMPS effective mass of the pair (constant per pair)
   // Radius of j, per entry: a contiguous load in the force pass instead of a gather (the
   // row owner's comes from its particle, which the pass loads through a window).
-  DefaultInitVector<double> radius_j;
+  StaggeredDefaultInitVector<double> radius_j;
   // Zero for every pair that did not touch when last evaluated.
-  DefaultInitVector<double> hist_x, hist_y;
+  StaggeredDefaultInitVector<double> hist_x, hist_y;
   // Per group of 8 entries of a block (groups counted from the block's first entry), found
   // at each build: the first particles of two windows of 8 consecutive storage indices that
   // hold all 8 partners, and of one that holds all 8 row owners; -1 where they do not fit
@@ -50,7 +54,7 @@ class NeighborList {
   bool rows_in_storage_order = false;  // owner[r] == r for every row (store in cell order)
   // For a near list (filter_team): the entry of the candidate list each entry was copied
   // from; empty for a list built from the cells.
-  DefaultInitVector<Index> source;
+  StaggeredDefaultInitVector<Index> source;
   // filter_team's marks of the candidates it keeps (kept to reuse the memory), with a few
   // bytes of slack past them: its row count reads them a whole vector at a time.
   std::vector<std::uint8_t> keep_marks;

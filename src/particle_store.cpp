@@ -41,7 +41,17 @@ void for_each_array(Store& s, Fn&& fn) {
   fn(s.exited);
 }
 
+constexpr int kArrays = 21;
+
 }  // namespace
+
+ParticleStore::ParticleStore() {
+  int slot = 0;
+  for_each_array(*this, [&slot](auto& a) {
+    using Array = std::remove_reference_t<decltype(a)>;
+    a = Array(typename Array::allocator_type(slot++, kArrays));
+  });
+}
 
 void ParticleStore::reserve(std::size_t n) {
   for_each_array(*this, [n](auto& a) { a.reserve(n); });
@@ -98,7 +108,7 @@ void ParticleStore::reorder(std::span<const Index> perm, bool parallel) {
     int next = 0;
     for_each_array(*this, [&](auto& a) {
       if (next++ % nt != t) return;
-      std::remove_reference_t<decltype(a)> out(a.size());
+      std::remove_reference_t<decltype(a)> out(a.size(), a.get_allocator());
       for (std::size_t k = 0; k < perm.size(); ++k) out[k] = a[perm[k]];
       a.swap(out);
     });

@@ -4,6 +4,7 @@
 #include <span>
 #include <vector>
 
+#include "staggered_allocator.hpp"
 #include "types.hpp"
 
 namespace silodem {
@@ -24,6 +25,10 @@ class ParticleStore {
     bool frozen = false;
   };
 
+  /// Every array in its own slot of one StaggeredAllocator family (none shares its low
+  /// address bits with another).
+  ParticleStore();
+
   std::size_t size() const { return id.size(); }
   void reserve(std::size_t n);
   /// Appends a particle; mass and inertia follow from radius and density (sphere, I = 0.4 m R^2).
@@ -42,20 +47,20 @@ class ParticleStore {
   std::size_t bytes() const;
 
   // Identity and kind.
-  std::vector<ParticleId> id;
-  std::vector<std::uint8_t> frozen;
+  StaggeredVector<ParticleId> id;
+  StaggeredVector<std::uint8_t> frozen;
   // Kinematics.
-  std::vector<double> x, y, vx, vy, omega;
+  StaggeredVector<double> x, y, vx, vy, omega;
   // Accumulated force and z-torque.
-  std::vector<double> fx, fy, torque;
+  StaggeredVector<double> fx, fy, torque;
   // Constant per-particle properties (inverse mass and inertia are 0 for frozen particles).
-  std::vector<double> radius, mass, inv_mass, inv_inertia;
+  StaggeredVector<double> radius, mass, inv_mass, inv_inertia;
   // Tangential history of the contact with the side walls and with the analytic floor.
-  std::vector<double> wall_sx, wall_sy, floor_sx, floor_sy;
+  StaggeredVector<double> wall_sx, wall_sy, floor_sx, floor_sy;
   // Position at the last neighbour-list build (for the skin/2 displacement check).
-  std::vector<double> x_build, y_build;
+  StaggeredVector<double> x_build, y_build;
   // Set when the grain's centre has passed below the floor inside an orifice.
-  std::vector<std::uint8_t> exited;
+  StaggeredVector<std::uint8_t> exited;
 };
 
 /// Sphere mass pi d^3 rho / 6 (LAMMPS atom_style sphere in 2-D with `density`).

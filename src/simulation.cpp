@@ -178,7 +178,7 @@ void Simulation::restore(Step step, const std::vector<std::array<ParticleId, 2>>
   kick_pending_ = false;
   step_ = step;
   // The list is a function of the build positions and the storage order: rebuild it there.
-  const std::vector<double> x_now = store_.x, y_now = store_.y;
+  const StaggeredVector<double> x_now = store_.x, y_now = store_.y;
   store_.x = store_.x_build;
   store_.y = store_.y_build;
   const ResortPolicy policy = params_.neighbor.resort;

@@ -22,8 +22,8 @@ class Xxh3Stream {
   void value(const T& v) {
     bytes(&v, sizeof(T));
   }
-  template <class T>
-  void array(const std::vector<T>& v) {
+  template <class T, class Alloc>
+  void array(const std::vector<T, Alloc>& v) {
     value(static_cast<std::uint64_t>(v.size()));
     bytes(v.data(), v.size() * sizeof(T));
   }

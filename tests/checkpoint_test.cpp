@@ -30,12 +30,7 @@ constexpr Step kMoreSteps = 500;
 constexpr std::uint64_t kSeed = 42, kConfigHash = 0x0123456789abcdefULL;
 const std::string kConfigToml = "[run]\nname = \"checkpoint_test\"\nseed = 42\n";
 
-/// Bitwise equality of two arrays (NaN-safe and -0 != +0).
-template <class T>
-bool same_bits(const std::vector<T>& a, const std::vector<T>& b) {
-  return a.size() == b.size() &&
-         (a.empty() || std::memcmp(a.data(), b.data(), a.size() * sizeof(T)) == 0);
-}
+using test::same_bits;
 
 /// Every array of two stores, bitwise.
 void expect_same_store(const ParticleStore& a, const ParticleStore& b) {

@@ -42,9 +42,7 @@ Config tiny_silo(std::uint64_t seed = 7) {
   return c;
 }
 
-bool same_bits(const std::vector<double>& a, const std::vector<double>& b) {
-  return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(double)) == 0;
-}
+using test::same_bits;
 
 TEST(SceneBuilder, FloorEqualsTheLammpsReferenceFloorBitwise) {
   const LammpsData d = read_lammps_data(test::data_path("settled_w40_mu0.1.data"), 2);

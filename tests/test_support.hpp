@@ -1,12 +1,21 @@
 #pragma once
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <string>
+#include <vector>
 
 #include "lammps_io.hpp"
 #include "simulation.hpp"
 
 namespace silodem::test {
+
+/// Bitwise equality of two arrays, whatever their allocators (NaN-safe, -0 != +0).
+template <class T, class A, class B>
+bool same_bits(const std::vector<T, A>& a, const std::vector<T, B>& b) {
+  return a.size() == b.size() &&
+         (a.empty() || std::memcmp(a.data(), b.data(), a.size() * sizeof(T)) == 0);
+}
 
 /// Path of a file in tests/data.
 inline std::string data_path(const std::string& name) {
