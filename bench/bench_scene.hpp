@@ -15,8 +15,12 @@ inline std::string reference_data() {
 }
 
 /// `copies` copies of the reference silo (90 d wide) side by side, each with its two orifices;
-/// ids stay unique. The walls bound the whole row. `data` may name another settled state of
-/// the same orifice layout (small 4 d orifice at x = 25, large 8 d one at x = 65: any w = 40
+/// ids stay unique. The walls bound the whole row: without walls between them the copies,
+/// each settled against its own, rearrange where they meet and lose contacts within a few
+/// hundred steps (bench/RESULTS.md, 2026-12-25 from 15:06 UTC), so beyond the first steps a
+/// tiled scene is looser and cheaper per particle than the reference. It serves for sizes
+/// (memory, phases over a few steps), not for the cost or scaling of the reference's step.
+/// `data` may name another settled state of the same orifice layout (small 4 d orifice at x = 25, large 8 d one at x = 65: any w = 40
 /// silo, such as the paper's 190 d wide one); its box gives the silo width.
 /// With analytic_floor, the frozen floor particles are dropped and the analytic floor (plane at
 /// the particles' top, y = 5.05, with the same orifice edges) takes their place.

@@ -123,7 +123,7 @@ int main(int argc, char** argv) {
   int copies = 1, block_w = 2, block_h = 0;
   double skin = 0.2;
   app.add_option("--steps", steps, "time steps");
-  app.add_option("--copies", copies, "reference silos side by side (1: the LAMMPS scene)");
+  app.add_option("--copies", copies, "reference silos side by side (1: the LAMMPS scene; more loosen where they meet, bench_scene.hpp)");
   app.add_option("--skin", skin, "neighbour skin (d)");
   double near_skin = NeighborParams{}.near_skin;
   app.add_option("--near-skin", near_skin,
