@@ -9,8 +9,9 @@
 # listed CPU in turn (taskset), and print their ratio per CPU: the vCPUs of a VM can differ
 # in speed by 20 %, which an unpinned pair may straddle.
 # --lammps-heap: silodem re-executes itself with glibc's huge-page heap (GLIBC_TUNABLES=
-# glibc.malloc.hugetlb=1, src/huge_page_heap.hpp); LAMMPS gets the same heap (huge, the
-# default) or runs as Debian ships it (plain).
+# glibc.malloc.hugetlb=1, src/huge_page_heap.hpp; its step's arrays come from its own
+# huge-page arena, src/array_arena.hpp); LAMMPS gets the same heap (huge, the default) or
+# runs as Debian ships it (plain).
 # --ceiling: each repeat also runs two 1-thread silodem processes at once, one pinned to each
 # of CPUs 0 and 1, and prints how much more the two do together than one alone (the mean of
 # the repeat's 1-thread run before them and another right after): the 2-thread speed-up the
@@ -117,10 +118,12 @@ core_latency() {
 }
 core_latency before
 echo "scene: $data ($particles particles), $steps steps, dt 2.5e-5"
-# silodem takes the huge-page heap unless the environment turns it off (huge_page_heap.hpp).
-silodem_heap="glibc's huge pages (glibc.malloc.hugetlb=1)"
+# silodem takes the huge-page heap unless the environment turns it off (huge_page_heap.hpp),
+# and its step's arrays come from its own huge-page arena (array_arena.hpp).
+silodem_heap="glibc's huge pages (glibc.malloc.hugetlb=1), the step's arrays in its huge-page arena"
 case "${SILODEM_HUGE_PAGES:-}:${GLIBC_TUNABLES:-}" in
-  0:*|*glibc.malloc.hugetlb=0*) silodem_heap="plain (turned off in this environment)" ;;
+  0:*) silodem_heap="plain (SILODEM_HUGE_PAGES=0 in this environment)" ;;
+  *glibc.malloc.hugetlb=0*) silodem_heap="plain heap (GLIBC_TUNABLES), the step's arrays in its huge-page arena" ;;
 esac
 echo "heap: silodem $silodem_heap; LAMMPS $([ "$lammps_heap" = huge ] && echo "glibc's huge pages" || echo "as shipped (plain)")"
 declare -A best ratios
