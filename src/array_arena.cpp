@@ -16,6 +16,10 @@ namespace {
 
 /// Regions of at least this size: a run maps a few, each holding many arrays.
 constexpr std::size_t kRegion = std::size_t{64} << 20;
+/// Free blocks at least this large give their whole huge pages back to the kernel, as
+/// glibc unmaps its large blocks: a million-particle run frees arrays of megabytes at every
+/// rebuild, and keeping them raised its peak resident size by a tenth.
+constexpr std::size_t kGiveBack = std::size_t{2} << 20;
 
 std::size_t round_up(std::size_t n, std::size_t to) { return (n + to - 1) / to * to; }
 
@@ -99,8 +103,16 @@ void* ArrayArena::allocate(std::size_t bytes) {
 
 void ArrayArena::deallocate(void* block, std::size_t bytes) {
   if (block == nullptr) return;
+  char* const p = static_cast<char*>(block);
+  const std::size_t n = round_up(bytes > 0 ? bytes : 1, kPage);
   const std::lock_guard<std::mutex> lock(mutex_);
-  add_free(static_cast<char*>(block), round_up(bytes > 0 ? bytes : 1, kPage));
+  add_free(p, n);
+  if (n < kGiveBack) return;
+  // The freed block's whole huge pages (its free neighbours' stay: they were given back when
+  // freed, if large). They come back zeroed when touched again.
+  char* const lo = reinterpret_cast<char*>(round_up(reinterpret_cast<std::uintptr_t>(p), kHugePage));
+  char* const hi = reinterpret_cast<char*>(reinterpret_cast<std::uintptr_t>(p + n) / kHugePage * kHugePage);
+  if (hi > lo) madvise(lo, static_cast<std::size_t>(hi - lo), MADV_DONTNEED);
 }
 
 std::size_t ArrayArena::mapped_bytes() const {

@@ -11,8 +11,8 @@ namespace silodem {
 /// neighbours). glibc's huge-page heap (huge_page_heap.hpp) backs only the 2 MB-aligned
 /// stretches of its heap, and the reference scene's particle arrays sat in the first,
 /// unaligned 2 MB of it, on 4 KB pages (bench/RESULTS.md, 2026-12-25 from 15:06 UTC). Not
-/// advised with SILODEM_HUGE_PAGES=0. Thread-safe. Memory returns to the arena, not to the
-/// kernel, so a run's resident size is that of its largest moment.
+/// advised with SILODEM_HUGE_PAGES=0. Thread-safe. Freed memory returns to the arena; of
+/// freed blocks of 2 MB and more the whole huge pages go back to the kernel.
 class ArrayArena {
  public:
   static constexpr std::size_t kPage = 4096;

@@ -52,25 +52,45 @@ TEST(ArrayArena, MapsARegionForALargeBlock) {
   EXPECT_EQ(arena.free_bytes(), arena.mapped_bytes());
 }
 
-/// The AnonHugePages and THPeligible lines of the mapping of /proc/self/smaps that holds p.
-std::pair<long, int> huge_pages_at(const void* p) {
+/// What /proc/self/smaps says of the mapping that holds p (-1 where it says nothing).
+struct Mapping {
+  long rss_kb = -1, huge_kb = -1;
+  int thp_eligible = -1;
+};
+Mapping mapping_of(const void* p) {
   std::ifstream smaps("/proc/self/smaps");
   std::string line;
   bool inside = false;
-  long huge_kb = -1;
-  int eligible = -1;
+  Mapping m;
   while (std::getline(smaps, line)) {
     unsigned long lo = 0, hi = 0;
+    // A mapping's first line: "lo-hi perms offset dev inode [path]" (fields hold a colon).
     if (std::sscanf(line.c_str(), "%lx-%lx ", &lo, &hi) == 2 && line.find(':') > line.find(' ')) {
       if (inside) break;
       inside = address(p) >= lo && address(p) < hi;
       continue;
     }
     if (!inside) continue;
-    std::sscanf(line.c_str(), "AnonHugePages: %ld", &huge_kb);
-    std::sscanf(line.c_str(), "THPeligible: %d", &eligible);
+    std::sscanf(line.c_str(), "Rss: %ld", &m.rss_kb);
+    std::sscanf(line.c_str(), "AnonHugePages: %ld", &m.huge_kb);
+    std::sscanf(line.c_str(), "THPeligible: %d", &m.thp_eligible);
   }
-  return {huge_kb, eligible};
+  return m;
+}
+
+// A large freed block goes back to the kernel (as glibc unmaps its large blocks), or a
+// million-particle run's peak would hold every array size it ever freed.
+TEST(ArrayArena, GivesLargeFreedBlocksBack) {
+  ArrayArena arena(false);
+  const std::size_t big = std::size_t{16} << 20;
+  char* p = static_cast<char*>(arena.allocate(big));
+  ASSERT_NE(p, nullptr);
+  std::memset(p, 1, big);
+  const long touched = mapping_of(p).rss_kb;
+  EXPECT_GE(touched, 16 * 1024);
+  arena.deallocate(p, big);
+  // All but the huge pages at its two ends (at most 2 MB each) left.
+  EXPECT_LE(mapping_of(p).rss_kb, touched - 12 * 1024);
 }
 
 // The point of the arena: the step's arrays on huge pages. The kernel says so in smaps
@@ -83,11 +103,11 @@ TEST(ArrayArena, ArraysAreEligibleForHugePages) {
   ASSERT_NE(p, nullptr);
   EXPECT_EQ(address(p) % ArrayArena::kHugePage, 0u) << "a region starts on a huge page";
   std::memset(p, 1, bytes);
-  const auto [huge_kb, eligible] = huge_pages_at(p);
-  EXPECT_EQ(eligible, 1) << "the region must be eligible for transparent huge pages";
+  const Mapping m = mapping_of(p);
+  EXPECT_EQ(m.thp_eligible, 1) << "the region must be eligible for transparent huge pages";
   // Whether the kernel found free huge pages at the fault is its business: the eligibility
   // above is the arena's part. Print what it did.
-  std::printf("arena region: AnonHugePages %ld kB for %zu kB touched\n", huge_kb, bytes / 1024);
+  std::printf("arena region: AnonHugePages %ld kB for %zu kB touched\n", m.huge_kb, bytes / 1024);
   arena.deallocate(p, bytes);
 }
 
