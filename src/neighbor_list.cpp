@@ -24,7 +24,6 @@ NeighborList::NeighborList() {
   place(source);
 }
 
-
 namespace {
 
 /// Old history of (oi, oj) seen from oi, found in either row.

@@ -41,6 +41,7 @@ void for_each_array(Store& s, Fn&& fn) {
   fn(s.exited);
 }
 
+/// The arrays for_each_array names: one StaggeredAllocator family.
 constexpr int kArrays = 21;
 
 }  // namespace
