@@ -1,6 +1,7 @@
 #pragma once
 #include <cstddef>
 #include <cstdlib>
+#include <cstring>
 #include <limits>
 #include <new>
 #include <type_traits>
@@ -55,11 +56,12 @@ class StaggeredAllocator {
       h = {block, 0};
     }
     char* const array = static_cast<char*>(block) + offset_;
-    reinterpret_cast<Header*>(array)[-1] = h;
+    ::new (static_cast<void*>(array - sizeof(Header))) Header(h);
     return reinterpret_cast<T*>(array);
   }
   void deallocate(T* p, std::size_t) noexcept {
-    const Header h = reinterpret_cast<Header*>(p)[-1];
+    Header h;
+    std::memcpy(&h, reinterpret_cast<const char*>(p) - sizeof(Header), sizeof(Header));
     if (h.bytes == 0)
       std::free(h.block);
     else
