@@ -18,10 +18,16 @@ constexpr double kMaxSkew = 1.5;
 
 const std::vector<double>& ThreadBalance::shares(int nt) {
   if (static_cast<int>(shares_.size()) != nt) {
-    speed_.assign(nt, 0.0);
+    if (!speed_.empty()) speeds_of_team_[static_cast<int>(speed_.size())] = speed_;
+    const auto known = speeds_of_team_.find(nt);
+    if (known != speeds_of_team_.end())
+      speed_ = known->second;
+    else
+      speed_.assign(nt, 0.0);
     shares_.assign(nt, 1.0 / nt);
     seconds_.assign(nt, 0.0);
     work_.assign(nt, 0);
+    set_shares_from_speeds();
   }
   return shares_;
 }
@@ -48,6 +54,11 @@ void ThreadBalance::update() {
     speed_[t] = speed_[t] > 0.0 ? (1.0 - kSmoothing) * speed_[t] + kSmoothing * s : s;
   }
   for (int t = 0; t < nt; ++t) work_[t] = 0;
+  set_shares_from_speeds();
+}
+
+void ThreadBalance::set_shares_from_speeds() {
+  const int nt = static_cast<int>(shares_.size());
   if (std::any_of(speed_.begin(), speed_.end(), [](double v) { return !(v > 0.0); })) return;
   const double sum = std::accumulate(speed_.begin(), speed_.end(), 0.0);
   double total = 0.0;

@@ -1,4 +1,5 @@
 #pragma once
+#include <map>
 #include <vector>
 
 #include "sweep_timing.hpp"
@@ -12,7 +13,9 @@ namespace silodem {
 /// result, so neither do the shares: they move only where the time goes.
 class ThreadBalance {
  public:
-  /// Fractions of the work for a team of nt (equal until measured; they sum to 1).
+  /// Fractions of the work for a team of nt (equal until measured; they sum to 1). A team
+  /// size met before starts from the speeds it had then: a run that alternates team sizes
+  /// (silodem_param_ab's threads=1 against threads=2) would else begin every round even.
   const std::vector<double>& shares(int nt);
   /// The shares as last computed (empty before the first parallel sweep).
   const std::vector<double>& current() const { return shares_; }
@@ -29,7 +32,10 @@ class ThreadBalance {
   const std::vector<double>& last_seconds() const { return last_seconds_; }
 
  private:
+  void set_shares_from_speeds();
+
   std::vector<double> speed_, shares_, seconds_;
+  std::map<int, std::vector<double>> speeds_of_team_;  // the other team sizes' speeds
   std::vector<double> last_shares_, last_seconds_;
   SweepTiming timing_;
   std::vector<long> work_;

@@ -65,5 +65,23 @@ TEST(ThreadBalance, TimesOnlyStepsInWhichEveryThreadSwept) {
   EXPECT_EQ(balance.last_shares(), (std::vector<double>{0.5, 0.5}));
 }
 
+// silodem_param_ab alternates a team of 1 with a team of 2 on one simulation: each return
+// to 2 threads must start from the shares it had learnt, not from even ones.
+TEST(ThreadBalance, ATeamSizeMetAgainKeepsItsShares) {
+  ThreadBalance balance;
+  balance.shares(2);
+  for (int k = 0; k < 200; ++k) {
+    balance.record(0, 100, 1.0);  // thread 0 twice as fast as thread 1
+    balance.record(1, 100, 2.0);
+    balance.update();
+  }
+  const std::vector<double> learnt = balance.shares(2);
+  EXPECT_NEAR(learnt[0], 2.0 / 3.0, 1e-9);  // speeds 100 and 50 per second
+  EXPECT_EQ(balance.shares(1), (std::vector<double>{1.0}));
+  EXPECT_EQ(balance.shares(2), learnt);
+  // A size never met starts even.
+  EXPECT_EQ(balance.shares(3), (std::vector<double>(3, 1.0 / 3.0)));
+}
+
 }  // namespace
 }  // namespace silodem
