@@ -4,8 +4,6 @@
 
 #include <algorithm>
 #include <cstdint>
-#include <cstdlib>
-#include <cstring>
 #include <iterator>
 
 #include "huge_page_heap.hpp"
@@ -23,15 +21,10 @@ constexpr std::size_t kGiveBack = std::size_t{2} << 20;
 
 std::size_t round_up(std::size_t n, std::size_t to) { return (n + to - 1) / to * to; }
 
-bool huge_pages_wanted() {
-  const char* v = std::getenv(kHugePagesEnv);
-  return !(v != nullptr && std::strcmp(v, "0") == 0);
-}
-
 }  // namespace
 
 ArrayArena& ArrayArena::instance() {
-  static ArrayArena* const arena = new ArrayArena(huge_pages_wanted());
+  static ArrayArena* const arena = new ArrayArena(!huge_pages_switched_off());
   return *arena;
 }
 

@@ -2,7 +2,6 @@
 #include <cstddef>
 #include <map>
 #include <mutex>
-#include <vector>
 
 namespace silodem {
 
@@ -30,8 +29,6 @@ class ArrayArena {
   /// Bytes mapped so far (every region), and of them those in free blocks.
   std::size_t mapped_bytes() const;
   std::size_t free_bytes() const;
-  /// Whether the regions were advised for huge pages.
-  bool advised() const { return advise_; }
 
   explicit ArrayArena(bool advise_huge_pages);
   ArrayArena(const ArrayArena&) = delete;

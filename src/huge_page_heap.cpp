@@ -25,9 +25,13 @@ bool kernel_offers_huge_pages() {
          modes.find("[madvise]") != std::string::npos;
 }
 
-void reexec_with_huge_page_heap(char** argv) {
+bool huge_pages_switched_off() {
   const char* off = std::getenv(kHugePagesEnv);
-  if (off && std::strcmp(off, "0") == 0) return;
+  return off != nullptr && std::strcmp(off, "0") == 0;
+}
+
+void reexec_with_huge_page_heap(char** argv) {
+  if (huge_pages_switched_off()) return;
   const char* set = std::getenv("GLIBC_TUNABLES");
   const std::string tunables = set ? set : "";
   // Set already: by the user (who may have chosen 0) or by the re-execution itself.

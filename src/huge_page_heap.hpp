@@ -18,4 +18,7 @@ void reexec_with_huge_page_heap(char** argv);
 /// Whether the kernel gives transparent huge pages to memory that asks (madvise or always).
 bool kernel_offers_huge_pages();
 
+/// Whether SILODEM_HUGE_PAGES=0 turns huge pages off (the heap's and the array arena's).
+bool huge_pages_switched_off();
+
 }  // namespace silodem
