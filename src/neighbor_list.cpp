@@ -1,7 +1,6 @@
 #include "neighbor_list.hpp"
 
 #include <algorithm>
-#include <type_traits>
 
 #include "avx512_lanes.hpp"
 #include "block_candidates.hpp"
@@ -9,19 +8,7 @@
 namespace silodem {
 
 NeighborList::NeighborList() {
-  int slot = 0;
-  constexpr int kEntryArrays = 7;
-  const auto place = [&slot](auto& a) {
-    using Array = std::remove_reference_t<decltype(a)>;
-    a = Array(typename Array::allocator_type(slot++, kEntryArrays));
-  };
-  place(partner);
-  place(pair_owner);
-  place(meff);
-  place(radius_j);
-  place(hist_x);
-  place(hist_y);
-  place(source);
+  make_family(partner, pair_owner, meff, radius_j, hist_x, hist_y, source);
 }
 
 namespace {

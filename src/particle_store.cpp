@@ -41,17 +41,13 @@ void for_each_array(Store& s, Fn&& fn) {
   fn(s.exited);
 }
 
-/// The arrays for_each_array names: one StaggeredAllocator family.
-constexpr int kArrays = 21;
-
 }  // namespace
 
 ParticleStore::ParticleStore() {
-  int slot = 0;
-  for_each_array(*this, [&slot](auto& a) {
-    using Array = std::remove_reference_t<decltype(a)>;
-    a = Array(typename Array::allocator_type(slot++, kArrays));
-  });
+  // The arrays for_each_array names are one StaggeredAllocator family.
+  int count = 0, slot = 0;
+  for_each_array(*this, [&count](const auto&) { ++count; });
+  for_each_array(*this, [&](auto& a) { give_slot(a, slot++, count); });
 }
 
 void ParticleStore::reserve(std::size_t n) {

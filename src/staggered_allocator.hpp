@@ -93,4 +93,17 @@ class StaggeredAllocator {
 template <class T>
 using StaggeredVector = std::vector<T, StaggeredAllocator<T>>;
 
+/// Makes `a` an empty array in slot `slot` of a family of `count`.
+template <class Vector>
+void give_slot(Vector& a, int slot, int count) {
+  a = Vector(typename Vector::allocator_type(slot, count));
+}
+
+/// Makes the (empty) arrays one family, in slots 0, 1, ... in the order given.
+template <class... Vectors>
+void make_family(Vectors&... arrays) {
+  int slot = 0;
+  (give_slot(arrays, slot++, static_cast<int>(sizeof...(Vectors))), ...);
+}
+
 }  // namespace silodem
