@@ -148,6 +148,10 @@ int main(int argc, char** argv) {
                  "which contention from other guests on the host disturbs least (inf if the run is "
                  "shorter than one chunk)")
       ->check(CLI::PositiveNumber);
+  bool block_work = false;
+  app.add_flag("--block-work", block_work,
+               "also print each block's work estimate at the end (entries + 3 per contact at "
+               "the last list build or filter): where a scene is dense or loose");
   bool churn = false;
   app.add_flag("--touch-churn", churn,
                "also count how the touching list entries change from step to step (slower)");
@@ -236,6 +240,12 @@ int main(int argc, char** argv) {
     for (int t = 0; t < st.threads(); ++t) std::printf("%s%.2f", t ? "," : "", st.sd(t) * 1e6);
     std::printf(" sweep_spread_us=%.2f spread_over_longest=%.3f\n", st.mean_spread() * 1e6,
                 st.mean_longest() > 0.0 ? st.mean_spread() / st.mean_longest() : 0.0);
+  }
+  if (block_work) {
+    const std::vector<long>& w = sim.list().block_work;
+    std::printf("block_work=");
+    for (std::size_t b = 0; b < w.size(); ++b) std::printf("%s%ld", b ? "," : "", w[b]);
+    std::printf("\n");
   }
   if (churn) touch_churn.print();
   if (sweeps && std::fclose(sweeps) != 0) {
